@@ -1,0 +1,14 @@
+#pragma once
+// One function per subcommand (cli/<name>.cpp) registers it with the app; the work runs
+// in the subcommand's callback, and errors propagate to main().
+#include <CLI/CLI.hpp>
+
+namespace photic::cli {
+
+void addInfoCommand(CLI::App& app);
+
+// The exit code a subcommand asked for (0 unless set), e.g. `compare` missing a threshold.
+int exitCode();
+void setExitCode(int code);
+
+}  // namespace photic::cli

@@ -1,0 +1,17 @@
+# Third-party dependencies, all from Debian 12 packages (see README "Quick start").
+find_package(glm REQUIRED)
+find_package(TBB REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+# OpenImageIO's CMake config drags OpenCV's include dirs in; pkg-config does not.
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+
+find_path(TETGEN_INCLUDE_DIR tetgen.h REQUIRED)
+find_library(TETGEN_LIBRARY tet REQUIRED)
+add_library(photic_tetgen INTERFACE)
+target_include_directories(photic_tetgen SYSTEM INTERFACE ${TETGEN_INCLUDE_DIR})
+target_compile_definitions(photic_tetgen INTERFACE TETLIBRARY)
+target_link_libraries(photic_tetgen INTERFACE ${TETGEN_LIBRARY})

@@ -1,0 +1,13 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+file(GLOB_RECURSE PHOTIC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+add_executable(photic_tests ${PHOTIC_TEST_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/test_support.cpp)
+target_link_libraries(photic_tests PRIVATE photic::render GTest::gtest_main photic_warnings)
+target_include_directories(photic_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(photic_tests PRIVATE
+  PHOTIC_DATASETS_DIR="${PHOTIC_DATASETS_DIR}"
+  PHOTIC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  PHOTIC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  PHOTIC_BINARY="$<TARGET_FILE:photic>")
+add_dependencies(photic_tests photic)
+gtest_discover_tests(photic_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

@@ -1,0 +1,32 @@
+#pragma once
+// Helpers shared by the tests: where the data lives, running the photic binary.
+#include <string>
+
+namespace photic::test {
+
+// The shared data sets folder, or "" when missing. Under CI=true a missing folder fails
+// the calling test; elsewhere the test is skipped with a loud message. Use through
+// PHOTIC_REQUIRE_DATASETS().
+std::string datasetsDir();
+bool underCi();
+std::string testDataDir();   // tests/data
+std::string sourceDir();     // repository root
+std::string photicBinary();  // the built photic executable
+// A fresh temporary folder for one test.
+std::string tempDir(const std::string& name);
+
+struct RunResult {
+  int exitCode;
+  std::string out, err;
+};
+// Runs the photic binary with the given arguments (shell-quoted here).
+RunResult runPhotic(const std::string& args);
+
+}  // namespace photic::test
+
+#define PHOTIC_REQUIRE_DATASETS(dirVar)                                                    \
+  std::string dirVar = ::photic::test::datasetsDir();                                      \
+  if (dirVar.empty()) {                                                                    \
+    if (::photic::test::underCi()) FAIL() << "shared datasets folder missing under CI=true"; \
+    GTEST_SKIP() << "SKIPPED: shared datasets folder not found (set PHOTIC_DATASETS_DIR)";  \
+  }
