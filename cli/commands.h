@@ -6,6 +6,7 @@
 namespace photic::cli {
 
 void addInfoCommand(CLI::App& app);
+void addConvertCommand(CLI::App& app);
 
 // The exit code a subcommand asked for (0 unless set), e.g. `compare` missing a threshold.
 int exitCode();

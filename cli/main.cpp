@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("photic ") + PHOTIC_VERSION);
   photic::cli::addInfoCommand(app);
+  photic::cli::addConvertCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

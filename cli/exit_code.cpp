@@ -1,0 +1,12 @@
+#include "cli/commands.h"
+
+namespace photic::cli {
+
+namespace {
+int gExitCode = 0;
+}
+
+int exitCode() { return gExitCode; }
+void setExitCode(int code) { gExitCode = code; }
+
+}  // namespace photic::cli
