@@ -1,0 +1,109 @@
+#pragma once
+// SceneDesc: a scene as plain data, parsed from JSON with every key checked (unknown keys
+// are an InputError naming file:line with a "did you mean" hint) and overridable with
+// dotted keys (`--set camera.fov=40`). Defaults are those of docs/scene.md. Positions are
+// in the data's own coordinates; the renderer maps them into the unit cube.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "core/camera.h"
+#include "core/transfer_function.h"
+
+namespace photic {
+
+struct MeshDesc {
+  std::string file;      // path, relative paths resolved against the scene file's folder
+  std::string field;     // "" = first field
+  std::string solution;  // PLOT3D q file ("" = automatic pairing)
+};
+
+struct TransferFunctionDesc {
+  // Either explicit control points or a colour map over a range with opacity points.
+  std::vector<TfPoint> points;           // explicit "points": [[value, r, g, b, attenuation], ...]
+  std::string colormap = "viridis";      // used when points is empty
+  std::optional<glm::vec2> range;        // colour map range; default: the field's range
+  std::vector<glm::vec2> opacity;        // [[value, attenuation], ...]; default: a ramp 0 -> opacityScale
+  float opacityScale = 4.0f;             // attenuation of the default ramp's top, per unit-cube length
+  int colormapSamples = 16;
+};
+
+struct IsosurfaceDesc {
+  float value = 0.0f;
+  glm::vec3 color{0.9f, 0.9f, 0.9f};
+  float opacity = 1.0f;
+};
+
+enum class LightKind { Headlight, Directional, Point };
+
+struct LightDesc {
+  LightKind kind = LightKind::Headlight;
+  glm::dvec3 direction{0.0, 0.0, -1.0};  // directional: the direction the light travels (data coords)
+  glm::dvec3 position{0.0};              // point light (data coords)
+  glm::vec3 color{1.0f};
+  float intensity = 1.0f;
+};
+
+struct ShadingDesc {
+  float ambient = 0.15f, diffuse = 0.75f, specular = 0.25f, shininess = 40.0f;
+};
+
+struct CameraDesc {
+  Projection projection = Projection::Perspective;
+  double fov = 30.0;  // degrees, vertical
+  // Either an explicit look-at (position set) or an orbit around target.
+  std::optional<glm::dvec3> position;
+  std::optional<glm::dvec3> target;  // default: the centre of the data's bounds
+  glm::dvec3 up{0.0, 0.0, 1.0};
+  double azimuth = 30.0, elevation = 25.0;  // degrees, orbit around target (z up)
+  std::optional<double> distance;           // orbit distance (data units); default: fit the bounds
+  double fitMargin = 1.05;                  // fit: the bounding sphere fills the view, times this margin
+  std::optional<double> orthoHeight;        // orthographic view height (data units); default: fit
+};
+
+struct ImageDesc {
+  int width = 512, height = 512;
+  glm::vec4 background{1.0f, 1.0f, 1.0f, 1.0f};
+};
+
+struct RenderDesc {
+  Integrator integrator = Integrator::Table;
+  int tableSize = 512;
+  float earlyTermination = 0.99f;
+  bool volume = true;  // direct volume rendering on/off (isosurfaces only when off)
+  int tileSize = 16;
+  int maxSteps = 1 << 20;  // per ray: a bug becomes a diagnostic, not a hang
+};
+
+struct OutputDesc {
+  std::string file;  // "" = given on the command line
+};
+
+struct SceneDesc {
+  std::string sourceFile;  // the scene file, "" when built from flags
+  MeshDesc mesh;
+  TransferFunctionDesc transferFunction;
+  std::vector<IsosurfaceDesc> isosurfaces;
+  std::vector<LightDesc> lights{LightDesc{}};
+  ShadingDesc shading;
+  CameraDesc camera;
+  ImageDesc image;
+  RenderDesc render;
+  OutputDesc output;
+};
+
+// Parses a scene file, then applies the overrides in order. Each override is
+// `key=value` with a dotted key as in the file (camera.fov=40, isosurfaces.0.value=0.3,
+// image.background=[0,0,0,1]); value is JSON, or else taken as a bare string. Overrides
+// apply to the JSON document before it is checked, so they obey the same rules.
+// InputError "file:line: ..." on syntax errors, unknown keys (with a "did you mean" hint),
+// values of the wrong type or out of range; "--set KEY: ..." for a bad override.
+SceneDesc parseSceneFile(const std::string& path, const std::vector<std::string>& overrides = {});
+SceneDesc parseSceneText(const std::string& text, const std::string& sourceName,
+                         const std::vector<std::string>& overrides = {});
+// The scene as JSON (for image metadata and manifests); parsing it back gives the same scene.
+std::string sceneToJson(const SceneDesc& scene);
+
+}  // namespace photic
