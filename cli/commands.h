@@ -7,6 +7,7 @@ namespace photic::cli {
 
 void addInfoCommand(CLI::App& app);
 void addConvertCommand(CLI::App& app);
+void addRenderCommand(CLI::App& app);
 
 // The exit code a subcommand asked for (0 unless set), e.g. `compare` missing a threshold.
 int exitCode();

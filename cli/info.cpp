@@ -18,9 +18,13 @@ struct InfoArgs {
 };
 
 std::string thousands(uint64_t v) {
-  std::string s = std::to_string(v);
-  for (int i = static_cast<int>(s.size()) - 3; i > 0; i -= 3) s.insert(static_cast<size_t>(i), ",");
-  return s;
+  const std::string digits = std::to_string(v);
+  std::string out;
+  for (size_t i = 0; i < digits.size(); ++i) {
+    if (i > 0 && (digits.size() - i) % 3 == 0) out.push_back(',');
+    out.push_back(digits[i]);
+  }
+  return out;
 }
 
 void runInfo(const InfoArgs& args) {
@@ -48,6 +52,8 @@ void runInfo(const InfoArgs& args) {
     j["boundary_components"] = mesh.boundaryComponents;
     j["boundary_closed"] = topo.closed();
     j["boundary_euler"] = topo.euler();
+    j["boundary_manifold"] = topo.manifold();
+    j["boundary_nonmanifold_edges"] = topo.nonManifoldEdges;
     j["bounds"] = {{"min", {mesh.dataMin.x, mesh.dataMin.y, mesh.dataMin.z}},
                    {"max", {mesh.dataMax.x, mesh.dataMax.y, mesh.dataMax.z}}};
     j["fields"] = nlohmann::json::array();
@@ -73,9 +79,13 @@ void runInfo(const InfoArgs& args) {
   std::printf("boundary    %s faces in %u component%s, %s, Euler characteristic %lld\n",
               thousands(mesh.boundaryFaces.size()).c_str(), mesh.boundaryComponents,
               mesh.boundaryComponents == 1 ? "" : "s",
-              topo.closed() ? "closed 2-manifold"
-                            : ("not closed: " + thousands(topo.nonManifoldEdges) + " non-manifold edges").c_str(),
+              topo.manifold() ? "closed 2-manifold"
+              : topo.closed() ? "closed (watertight)"
+                              : ("not closed: " + thousands(topo.borderEdges) + " open border edges").c_str(),
               static_cast<long long>(topo.euler()));
+  if (topo.closed() && !topo.manifold())
+    std::printf("            %s edges where sheets of the boundary touch (in 4 or more boundary faces)\n",
+                thousands(topo.nonManifoldEdges).c_str());
   std::printf("bounds      x [%.6g, %.6g]  y [%.6g, %.6g]  z [%.6g, %.6g]\n", mesh.dataMin.x, mesh.dataMax.x,
               mesh.dataMin.y, mesh.dataMax.y, mesh.dataMin.z, mesh.dataMax.z);
   if (mesh.fields.empty()) std::printf("fields      none\n");

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("photic ") + PHOTIC_VERSION);
   photic::cli::addInfoCommand(app);
   photic::cli::addConvertCommand(app);
+  photic::cli::addRenderCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

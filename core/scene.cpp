@@ -258,6 +258,22 @@ struct ColormapCheck {
   }
 };
 
+struct OneOf {
+  std::vector<std::string> names;
+  void operator()(const Origins& o, const std::string& p, const std::string& v) const {
+    if (std::find(names.begin(), names.end(), v) != names.end()) return;
+    std::string hint = closestMatch(v, names);
+    o.fail(p, "unknown value '" + v + "' for " + dotted(p) +
+                  (hint.empty() ? "; expected one of: " + joinNames(names) : "; did you mean '" + hint + "'?"));
+  }
+};
+
+struct NonEmptyList {
+  void operator()(const Origins& o, const std::string& p, const std::vector<std::string>& v) const {
+    if (v.empty()) o.fail(p, dotted(p) + " must name at least one field");
+  }
+};
+
 // ---- Reading and writing, driven by the same key lists (fields() below) ----
 
 class ObjectIn;
@@ -271,6 +287,8 @@ template <class Io>
 void fields(Io& io, SceneDesc& s);
 template <class Io>
 void fields(Io& io, MeshDesc& m);
+template <class Io>
+void fields(Io& io, GridBuildDesc& g);
 template <class Io>
 void fields(Io& io, TransferFunctionDesc& t);
 template <class Io>
@@ -489,6 +507,25 @@ void fields(Io& io, MeshDesc& m) {
   io.field("file", m.file);
   io.field("field", m.field);
   io.field("solution", m.solution);
+  io.field("grid", m.grid);
+  if constexpr (Io::kReading) {
+    if (m.grid && !m.file.empty())
+      io.fail("grid", "mesh.grid builds the mesh and cannot be combined with mesh.file; remove one");
+  }
+}
+
+template <class Io>
+void fields(Io& io, GridBuildDesc& g) {
+  io.field("points", g.points, closed(2, 2048));
+  io.field("lo", g.lo);
+  io.field("hi", g.hi);
+  io.field("split", g.split, OneOf{{"six", "five"}});
+  io.field("fields", g.fields, NonEmptyList{});
+  io.field("seed", g.seed);
+  if constexpr (Io::kReading) {
+    if (!(g.hi.x > g.lo.x && g.hi.y > g.lo.y && g.hi.z > g.lo.z))
+      io.fail("hi", "mesh.grid.hi must exceed mesh.grid.lo on every axis");
+  }
 }
 
 template <class Io>

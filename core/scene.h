@@ -14,10 +14,21 @@
 
 namespace photic {
 
+// A regular grid split into tets, with analytic fields (mesh/build/analytic_fields.h),
+// built when the scene is loaded instead of reading a file.
+struct GridBuildDesc {
+  glm::ivec3 points{48, 48, 48};  // vertices per axis
+  glm::dvec3 lo{-1.0}, hi{1.0};   // the box
+  std::string split = "six";      // "six" (the paper's torus case) or "five" (alternating parity)
+  std::vector<std::string> fields{"torus"};
+  int seed = 1;  // for "gaussians"
+};
+
 struct MeshDesc {
   std::string file;      // path, relative paths resolved against the scene file's folder
   std::string field;     // "" = first field
   std::string solution;  // PLOT3D q file ("" = automatic pairing)
+  std::optional<GridBuildDesc> grid;  // build this instead of reading file
 };
 
 struct TransferFunctionDesc {

@@ -25,7 +25,8 @@ BoundaryTopology analyzeBoundary(const TetMesh& mesh) {
     size_t j = i;
     while (j < edges.size() && edges[j] == edges[i]) ++j;
     ++topo.edges;
-    if (j - i != 2) ++topo.nonManifoldEdges;
+    if ((j - i) % 2 == 1) ++topo.borderEdges;
+    else if (j - i > 2) ++topo.nonManifoldEdges;
     i = j;
   }
   for (uint32_t code : mesh.boundaryFaces) {
@@ -35,6 +36,7 @@ BoundaryTopology analyzeBoundary(const TetMesh& mesh) {
   std::sort(verts.begin(), verts.end());
   topo.vertices = static_cast<uint64_t>(std::unique(verts.begin(), verts.end()) - verts.begin());
   topo.faces = mesh.boundaryFaces.size();
+
   return topo;
 }
 

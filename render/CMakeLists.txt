@@ -8,3 +8,5 @@ else()
   target_link_libraries(photic_render INTERFACE photic::mesh)
 endif()
 add_library(photic::render ALIAS photic_render)
+# The walk's edge tests must give bit-identical results in the two tets of a face.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/renderer.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")

@@ -49,7 +49,9 @@ TEST_P(Datasets, CountsAndInvariants) {
   RecordProperty("load_seconds", std::to_string(timer.seconds()));
   EXPECT_EQ(mesh.vertexCount(), c.vertices);
   EXPECT_EQ(mesh.tetCount(), c.tets);
-  if (c.boundaryFaces) EXPECT_EQ(mesh.boundaryFaces.size(), c.boundaryFaces);
+  if (c.boundaryFaces) {
+    EXPECT_EQ(mesh.boundaryFaces.size(), c.boundaryFaces);
+  }
   EXPECT_EQ(mesh.boundaryComponents, c.components);
   EXPECT_EQ(mesh.report.zeroVolumeTets, c.zeroVolume);
   EXPECT_EQ(mesh.report.duplicateTets, 0u);
@@ -68,10 +70,18 @@ INSTANTIATE_TEST_SUITE_P(Shared, Datasets, ::testing::ValuesIn(kCases), caseName
 
 TEST(DatasetsTopology, BoundaryEulerCharacteristics) {
   PHOTIC_REQUIRE_DATASETS(dir);
-  // Sphere-like boundaries have chi 2 each; the torso's skin and heart cavity give 4.
-  EXPECT_EQ(analyzeBoundary(loadMesh(dir + "/bluntfin/bluntfin.off")).euler(), 2);
-  EXPECT_EQ(analyzeBoundary(loadMesh(dir + "/torso/torso_laplace.off")).euler(), 4);
+  // Sphere-like boundaries have chi 2 each.
+  BoundaryTopology fin = analyzeBoundary(loadMesh(dir + "/bluntfin/bluntfin.off"));
+  EXPECT_TRUE(fin.manifold());
+  EXPECT_EQ(fin.euler(), 2);
   EXPECT_EQ(analyzeBoundary(loadMesh(dir + "/vtk_small/Tetrahedron.vtu")).euler(), 2);
+  // The torso: skin and heart cavity, two spheres (chi 4), but the cavity's surface touches
+  // itself along a chain of 3 edges (4 boundary faces each, 4 vertices): counted once, they
+  // lower chi by 4 - 3 = 1. Watertight all the same.
+  BoundaryTopology torso = analyzeBoundary(loadMesh(dir + "/torso/torso_laplace.off"));
+  EXPECT_TRUE(torso.closed());
+  EXPECT_EQ(torso.nonManifoldEdges, 3u);
+  EXPECT_EQ(torso.euler(), 3);
 }
 
 }  // namespace

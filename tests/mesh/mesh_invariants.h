@@ -42,7 +42,7 @@ inline void expectMeshInvariants(const TetMesh& mesh) {
   }
   EXPECT_EQ(negative, 0u);
   BoundaryTopology topo = analyzeBoundary(mesh);
-  EXPECT_TRUE(topo.closed()) << topo.nonManifoldEdges << " non-manifold boundary edges";
+  EXPECT_TRUE(topo.closed()) << topo.borderEdges << " open border edges in the boundary";
 }
 
 }  // namespace photic::test

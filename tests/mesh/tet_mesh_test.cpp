@@ -39,7 +39,7 @@ TEST(TetMesh, GridCountsVolumeAndBoundary) {
   // Each boundary quad is two triangles.
   EXPECT_EQ(mesh.boundaryFaces.size(), 2u * 2 * (4 * 5 + 5 * 6 + 4 * 6));
   BoundaryTopology topo = analyzeBoundary(mesh);
-  EXPECT_TRUE(topo.closed());
+  EXPECT_TRUE(topo.manifold());
   EXPECT_EQ(topo.euler(), 2);
   test::expectMeshInvariants(mesh);
   // Normalised into the unit cube centred at the origin: the longest side (z) spans 1.
@@ -146,9 +146,10 @@ TEST(TetMesh, ZeroVolumeTetsAreKeptWithZeroWeight) {
   // Two tets glued through a flat tet: the flat one keeps the adjacency conforming.
   RawMesh raw;
   raw.source = "flat";
-  // Square 0-1-2-3 in z=0 (a flat tet over its two triangles), apexes 4 above and 5 below.
+  // Square 0-1-2-3 in z=0: the tets above use the diagonal 0-2, those below the diagonal 1-3,
+  // and the flat tet 0-1-2-3 (whose faces are all four triangles) glues the two sides.
   raw.positions = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 0.5, 0.5, 1, 0.5, 0.5, -1};
-  raw.tets = {0, 1, 2, 4, 0, 2, 3, 4, 0, 2, 1, 5, 0, 3, 2, 5, 0, 1, 2, 3};
+  raw.tets = {0, 1, 2, 4, 0, 2, 3, 4, 0, 3, 1, 5, 1, 3, 2, 5, 0, 1, 2, 3};
   raw.fields.push_back({"z", {0, 0, 0, 0, 1, -1}});
   TetMesh mesh = TetMesh::build(raw);
   EXPECT_EQ(mesh.report.zeroVolumeTets, 1u);
@@ -161,7 +162,9 @@ TEST(TetMesh, ZeroVolumeTetsAreKeptWithZeroWeight) {
   for (uint32_t t = 0; t < mesh.tetCount(); ++t)
     for (uint32_t i = 0; i < 4; ++i) {
       uint32_t c = mesh.neighbors[faceCode(t, i)];
-      if (c != kBoundary) EXPECT_EQ(mesh.neighbors[c], faceCode(t, i));
+      if (c != kBoundary) {
+        EXPECT_EQ(mesh.neighbors[c], faceCode(t, i));
+      }
     }
 }
 

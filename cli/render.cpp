@@ -1,0 +1,161 @@
+// photic render scene.json -o out.png: one frame of a scene.
+#include <tbb/global_control.h>
+#include <tbb/info.h>
+
+#include <cstdio>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <unistd.h>
+
+#include "cli/commands.h"
+#include "core/error.h"
+#include "core/scene.h"
+#include "core/scene_camera.h"
+#include "core/timer.h"
+#include "mesh/load.h"
+#include "render/image_output.h"
+#include "render/renderer.h"
+
+namespace photic::cli {
+
+namespace {
+
+struct RenderArgs {
+  std::string scene, output, size, pixel, integrator;
+  std::vector<std::string> sets;
+  int threads = 0;
+  bool quiet = false, stats = false, json = false;
+};
+
+void runRender(const RenderArgs& args) {
+  Timer total;
+  std::vector<std::string> overrides = args.sets;
+  if (!args.size.empty()) {
+    int w = 0, h = 0;
+    char extra = 0;
+    if (std::sscanf(args.size.c_str(), "%dx%d%c", &w, &h, &extra) != 2 || w < 1 || h < 1)
+      throw InputError("--size: expected WxH (e.g. 1024x768), found '" + args.size + "'");
+    overrides.push_back("image.width=" + std::to_string(w));
+    overrides.push_back("image.height=" + std::to_string(h));
+  }
+  if (!args.integrator.empty()) overrides.push_back("render.integrator=\"" + args.integrator + "\"");
+  SceneDesc scene = parseSceneFile(args.scene, overrides);
+  std::string output = args.output.empty() ? scene.output.file : args.output;
+  if (output.empty() && args.pixel.empty()) throw InputError("no output file: give -o FILE or output.file in the scene");
+  std::unique_ptr<tbb::global_control> threads;
+  if (args.threads > 0)
+    threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, args.threads);
+
+  Timer stage;
+  TetMesh mesh = loadMesh(scene.mesh);
+  const int field = mesh.fieldIndex(scene.mesh.field);
+  const double loadSeconds = stage.seconds();
+  stage.reset();
+  FieldGradients gradients = computeGradients(mesh, field);
+  const double gradientSeconds = stage.seconds();
+  stage.reset();
+  const Field& f = mesh.fields[size_t(field)];
+  PreIntegrator pre(makeTransferFunction(scene.transferFunction, f.minValue, f.maxValue), scene.render.tableSize);
+  const double tableSeconds = stage.seconds();
+  stage.reset();
+  Renderer renderer(mesh, gradients, field, pre);
+  const double embreeSeconds = stage.seconds();
+  Camera camera = makeCamera(scene.camera, scene.image, mesh.dataMin, mesh.dataMax, mesh.normalization.center,
+                             mesh.normalization.scale);
+  RenderSettings settings = makeRenderSettings(scene, mesh.normalization);
+
+  if (!args.pixel.empty()) {
+    int x = -1, y = -1;
+    char extra = 0;
+    if (std::sscanf(args.pixel.c_str(), "%d,%d%c", &x, &y, &extra) != 2 || x < 0 || y < 0 || x >= camera.width() ||
+        y >= camera.height())
+      throw InputError("--pixel: expected x,y inside the " + std::to_string(camera.width()) + "x" +
+                       std::to_string(camera.height()) + " image, found '" + args.pixel + "'");
+    std::vector<TraceStep> steps;
+    glm::vec4 c = renderer.tracePixel(camera, settings, x, y, steps);
+    std::printf("pixel %d,%d: %zu cells, colour %.4f %.4f %.4f alpha %.4f\n", x, y, steps.size(), c.r, c.g, c.b, c.a);
+    std::printf("%8s %10s %5s %5s %12s %12s %12s %12s\n", "step", "tet", "in", "out", "t_in", "t_out", "s_in", "s_out");
+    for (size_t i = 0; i < steps.size(); ++i) {
+      const TraceStep& s = steps[i];
+      std::printf("%8zu %10u %5d %5d %12.7g %12.7g %12.7g %12.7g%s\n", i, s.tet, s.entryFace, s.exitFace, s.tIn, s.tOut,
+                  s.sIn, s.sOut, s.reentry ? "  (entered again)" : "");
+    }
+    return;
+  }
+
+  const bool progress = !args.quiet && ::isatty(STDERR_FILENO);
+  if (progress) std::fprintf(stderr, "rendering %dx%d ...\r", camera.width(), camera.height());
+  RenderStats stats;
+  Frame frame = renderer.render(camera, settings, stats);
+  if (progress) std::fprintf(stderr, "%40s\r", "");
+  stage.reset();
+  ImageMetadata meta;
+  meta.sceneJson = sceneToJson(scene);
+  writeFrame(output, frame, meta);
+  const double writeSeconds = stage.seconds();
+
+  const double threadsUsed = args.threads > 0 ? args.threads : tbb::info::default_concurrency();
+  if (args.json) {
+    nlohmann::json j = {{"output", output},
+                        {"width", camera.width()},
+                        {"height", camera.height()},
+                        {"rays", stats.rays},
+                        {"rays_in_mesh", stats.raysInMesh},
+                        {"cell_steps", stats.cellSteps},
+                        {"iso_hits", stats.isoHits},
+                        {"entry_queries", stats.entryQueries},
+                        {"reentries", stats.reentries},
+                        {"ambiguous_exits", stats.ambiguousExits},
+                        {"step_cap_rays", stats.stepCapRays},
+                        {"threads", threadsUsed},
+                        {"times",
+                         {{"load", loadSeconds},
+                          {"gradients", gradientSeconds},
+                          {"table", tableSeconds},
+                          {"embree", embreeSeconds},
+                          {"render", stats.seconds},
+                          {"write", writeSeconds},
+                          {"total", total.seconds()}}}};
+    std::printf("%s\n", j.dump().c_str());
+  } else if (args.stats) {
+    std::printf("image       %s (%dx%d)\n", output.c_str(), camera.width(), camera.height());
+    std::printf("rays        %llu (%llu entered the mesh, %llu re-entries)\n", (unsigned long long)stats.rays,
+                (unsigned long long)stats.raysInMesh, (unsigned long long)stats.reentries);
+    std::printf("cell steps  %llu (%.1f M per second per thread)\n", (unsigned long long)stats.cellSteps,
+                stats.seconds > 0 ? double(stats.cellSteps) / stats.seconds / threadsUsed / 1e6 : 0.0);
+    std::printf("iso hits    %llu; ambiguous exits %llu; early terminated %llu\n", (unsigned long long)stats.isoHits,
+                (unsigned long long)stats.ambiguousExits, (unsigned long long)stats.earlyTerminated);
+    std::printf("times       load %.3f s, gradients %.3f s, table %.3f s, embree %.3f s, render %.3f s, write %.3f s\n",
+                loadSeconds, gradientSeconds, tableSeconds, embreeSeconds, stats.seconds, writeSeconds);
+  } else if (!args.quiet) {
+    std::printf("wrote %s (%dx%d) in %.2f s\n", output.c_str(), camera.width(), camera.height(), total.seconds());
+  }
+  if (stats.stepCapRays) {
+    std::fprintf(stderr,
+                 "photic: internal error: %llu rays hit the step cap; first at pixel %d,%d in tet %u "
+                 "(replay with --pixel %d,%d)\n",
+                 (unsigned long long)stats.stepCapRays, stats.firstStepCapX, stats.firstStepCapY, stats.firstStepCapTet,
+                 stats.firstStepCapX, stats.firstStepCapY);
+    setExitCode(1);
+  }
+}
+
+}  // namespace
+
+void addRenderCommand(CLI::App& app) {
+  auto args = std::make_shared<RenderArgs>();
+  CLI::App* cmd = app.add_subcommand("render", "Render a scene to an image (PNG, EXR with layers, ...)");
+  cmd->add_option("scene", args->scene, "Scene file (JSON, see docs/scene.md)")->required();
+  cmd->add_option("-o,--output", args->output, "Output image (default: output.file of the scene)");
+  cmd->add_option("--set", args->sets, "Override a scene key: --set camera.fov=40 (repeatable)");
+  cmd->add_option("--size", args->size, "Image size WxH (same as image.width / image.height)");
+  cmd->add_option("--threads", args->threads, "Worker threads (default: all cores)")->check(CLI::Range(1, 1024));
+  cmd->add_option("--integrator", args->integrator, "table (pre-integrated, default) or exact (reference)");
+  cmd->add_option("--pixel", args->pixel, "Trace the ray of pixel x,y and print every cell it crosses");
+  cmd->add_flag("-q,--quiet", args->quiet, "Print nothing on success");
+  cmd->add_flag("--stats", args->stats, "Print rays, cell steps and stage times");
+  cmd->add_flag("--json", args->json, "Print the frame's stats as one JSON line");
+  cmd->callback([args] { runRender(*args); });
+}
+
+}  // namespace photic::cli

@@ -1,0 +1,144 @@
+#include "render/entry_scene.h"
+
+#include <embree3/rtcore.h>
+
+#include <string>
+
+#include "core/error.h"
+#include "core/timer.h"
+
+namespace photic {
+
+struct EntryScene::Impl {
+  RTCDevice device = nullptr;
+  RTCScene scene = nullptr;
+  std::vector<uint32_t> faceCodes;  // primID -> face code
+  std::vector<glm::vec3> normals;   // primID -> outward normal (unnormalised)
+};
+
+namespace {
+
+struct EntryContext {
+  RTCIntersectContext context;  // first member: Embree hands this pointer to the filter
+  const glm::vec3* normals;
+  uint32_t skipPrim;
+  float sign;  // +1: keep entries (normal against the ray), -1: keep exits
+};
+
+void entryFilter(const RTCFilterFunctionNArguments* args) {
+  const auto* ctx = reinterpret_cast<const EntryContext*>(args->context);
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] != -1) continue;
+    unsigned prim = RTCHitN_primID(args->hit, args->N, i);
+    glm::vec3 d(RTCRayN_dir_x(args->ray, args->N, i), RTCRayN_dir_y(args->ray, args->N, i),
+                RTCRayN_dir_z(args->ray, args->N, i));
+    // Exit-facing faces and the face just left are not entries.
+    if (prim == ctx->skipPrim || ctx->sign * glm::dot(ctx->normals[prim], d) >= 0.0f) args->valid[i] = 0;
+  }
+}
+
+}  // namespace
+
+EntryScene::EntryScene(const TetMesh& mesh) : impl_(new Impl) {
+  Timer timer;
+  impl_->device = rtcNewDevice("verbose=0");
+  if (!impl_->device) throw Error("cannot create an Embree device");
+  impl_->scene = rtcNewScene(impl_->device);
+  rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
+  rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
+
+  const size_t nf = mesh.boundaryFaces.size();
+  // Compact vertex buffer of the boundary vertices only.
+  std::vector<uint32_t> remap(mesh.vertexCount(), kBoundary);
+  std::vector<uint32_t> used;
+  impl_->faceCodes = mesh.boundaryFaces;
+  impl_->normals.resize(nf);
+  RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  std::vector<uint32_t> indices(3 * nf);
+  for (size_t f = 0; f < nf; ++f) {
+    uint32_t code = mesh.boundaryFaces[f];
+    const glm::uvec4& q = mesh.tets[codeTet(code)];
+    const auto& fv = kFaceVertices[codeFace(code)];
+    for (int k = 0; k < 3; ++k) {
+      uint32_t v = q[fv[k]];
+      if (remap[v] == kBoundary) {
+        remap[v] = static_cast<uint32_t>(used.size());
+        used.push_back(v);
+      }
+      indices[3 * f + k] = remap[v];
+    }
+    glm::vec3 a = mesh.positions[q[fv[0]]], b = mesh.positions[q[fv[1]]], c = mesh.positions[q[fv[2]]];
+    impl_->normals[f] = glm::cross(b - a, c - a);
+  }
+  auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                         3 * sizeof(float), used.size()));
+  for (size_t i = 0; i < used.size(); ++i) {
+    vb[3 * i] = mesh.positions[used[i]].x;
+    vb[3 * i + 1] = mesh.positions[used[i]].y;
+    vb[3 * i + 2] = mesh.positions[used[i]].z;
+  }
+  auto* ib = static_cast<uint32_t*>(
+      rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), nf));
+  std::copy(indices.begin(), indices.end(), ib);
+  rtcSetGeometryIntersectFilterFunction(geom, entryFilter);
+  rtcCommitGeometry(geom);
+  rtcAttachGeometry(impl_->scene, geom);
+  rtcReleaseGeometry(geom);
+  rtcCommitScene(impl_->scene);
+  if (RTCError err = rtcGetDeviceError(impl_->device); err != RTC_ERROR_NONE)
+    throw Error("Embree failed to build the entry scene (error " + std::to_string(int(err)) + ")");
+  bytes_ = used.size() * 12 + nf * (12 + 4 + 12) + nf * 64;  // buffers, normals, codes, and a BVH estimate
+  buildSeconds_ = timer.seconds();
+}
+
+EntryScene::~EntryScene() {
+  if (impl_->scene) rtcReleaseScene(impl_->scene);
+  if (impl_->device) rtcReleaseDevice(impl_->device);
+  delete impl_;
+}
+
+bool EntryScene::next(const glm::vec3& origin, const glm::vec3& direction, float tNear, uint32_t skipFace,
+                      EntryHit& hit) const {
+  return query(origin, direction, tNear, skipFace, true, hit);
+}
+
+bool EntryScene::nextExit(const glm::vec3& origin, const glm::vec3& direction, float tNear, uint32_t skipFace,
+                          EntryHit& hit) const {
+  return query(origin, direction, tNear, skipFace, false, hit);
+}
+
+bool EntryScene::query(const glm::vec3& origin, const glm::vec3& direction, float tNear, uint32_t skipFace,
+                       bool entries, EntryHit& hit) const {
+  EntryContext ctx;
+  rtcInitIntersectContext(&ctx.context);
+  ctx.normals = impl_->normals.data();
+  ctx.skipPrim = 0xFFFFFFFFu;
+  ctx.sign = entries ? 1.0f : -1.0f;
+  if (skipFace != kBoundary) {
+    auto it = std::lower_bound(impl_->faceCodes.begin(), impl_->faceCodes.end(), skipFace);
+    if (it != impl_->faceCodes.end() && *it == skipFace) ctx.skipPrim = static_cast<uint32_t>(it - impl_->faceCodes.begin());
+  }
+  RTCRayHit rh;
+  rh.ray.org_x = origin.x;
+  rh.ray.org_y = origin.y;
+  rh.ray.org_z = origin.z;
+  rh.ray.dir_x = direction.x;
+  rh.ray.dir_y = direction.y;
+  rh.ray.dir_z = direction.z;
+  rh.ray.tnear = tNear;
+  rh.ray.tfar = INFINITY;
+  rh.ray.mask = 0xFFFFFFFFu;
+  rh.ray.flags = 0;
+  rh.ray.time = 0;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(impl_->scene, &ctx.context, &rh);
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
+  hit.t = rh.ray.tfar;
+  hit.faceCode = impl_->faceCodes[rh.hit.primID];
+  hit.u = rh.hit.u;
+  hit.v = rh.hit.v;
+  return true;
+}
+
+}  // namespace photic

@@ -1,0 +1,49 @@
+#pragma once
+// The Embree scene of a mesh's boundary triangles: where a ray enters the mesh, and where
+// it enters again after leaving (non-convex meshes, cavities, seams). Only faces the ray
+// crosses from outside to inside count as entries (their outward normal opposes the ray).
+// Embree's test is not perfectly watertight at shared edges: the walk that follows is,
+// and the renderer counts entries that land near an edge.
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "mesh/tet_mesh.h"
+
+namespace photic {
+
+struct EntryHit {
+  float t = 0;             // ray parameter of the entry point
+  uint32_t faceCode = kBoundary;  // (tet << 2) | local face of the boundary face entered
+  float u = 0, v = 0;      // Embree's barycentrics on the triangle
+};
+
+class EntryScene {
+ public:
+  explicit EntryScene(const TetMesh& mesh);
+  ~EntryScene();
+  EntryScene(const EntryScene&) = delete;
+  EntryScene& operator=(const EntryScene&) = delete;
+
+  // The first entry face crossed at t >= tNear, skipping skipFace (the face just left).
+  // False when the ray never enters the mesh again.
+  bool next(const glm::vec3& origin, const glm::vec3& direction, float tNear, uint32_t skipFace, EntryHit& hit) const;
+  // The same for exits (faces whose outward normal goes along the ray): with next(), this
+  // gives the chords of a ray inside the boundary, for the invariant tests.
+  bool nextExit(const glm::vec3& origin, const glm::vec3& direction, float tNear, uint32_t skipFace,
+                EntryHit& hit) const;
+
+  double buildSeconds() const { return buildSeconds_; }
+  uint64_t bytes() const { return bytes_; }
+
+ private:
+  bool query(const glm::vec3& origin, const glm::vec3& direction, float tNear, uint32_t skipFace, bool entries,
+             EntryHit& hit) const;
+  struct Impl;
+  Impl* impl_;
+  double buildSeconds_ = 0;
+  uint64_t bytes_ = 0;
+};
+
+}  // namespace photic

@@ -1,0 +1,499 @@
+#include "render/renderer.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include "core/error.h"
+#include "core/timer.h"
+
+namespace photic {
+
+void RenderStats::add(const RenderStats& o) {
+  rays += o.rays;
+  raysInMesh += o.raysInMesh;
+  cellSteps += o.cellSteps;
+  entryQueries += o.entryQueries;
+  reentries += o.reentries;
+  isoHits += o.isoHits;
+  behindEyeSteps += o.behindEyeSteps;
+  ambiguousExits += o.ambiguousExits;
+  earlyTerminated += o.earlyTerminated;
+  if (o.stepCapRays && !stepCapRays) {
+    firstStepCapX = o.firstStepCapX;
+    firstStepCapY = o.firstStepCapY;
+    firstStepCapTet = o.firstStepCapTet;
+  }
+  stepCapRays += o.stepCapRays;
+}
+
+struct Renderer::PixelOut {
+  glm::vec4 acc{0.0f};
+  float depth = INFINITY;
+  glm::vec3 normal{0.0f};
+  int iso = -1;
+  bool stepCap = false;
+  uint32_t stepCapTet = kBoundary;
+  double walkLength = 0;
+  int segments = 0;
+};
+
+namespace {
+
+// The ray's frame: u, v span the plane the vertices are projected to, d = u x v.
+struct RayFrame {
+  glm::vec3 o, u, v, d;
+  explicit RayFrame(const Ray& r) : o(r.origin), d(r.direction) {
+    glm::vec3 a = std::abs(d.x) < 0.57f ? glm::vec3(1, 0, 0) : (std::abs(d.y) < 0.57f ? glm::vec3(0, 1, 0) : glm::vec3(0, 0, 1));
+    u = glm::normalize(glm::cross(a, d));
+    v = glm::cross(d, u);
+  }
+  glm::vec3 project(const glm::vec3& p) const {
+    glm::vec3 a = p - o;
+    return {glm::dot(a, u), glm::dot(a, v), glm::dot(a, d)};
+  }
+};
+
+struct Edge {
+  float value;    // signed for the edge's direction
+  bool positive;  // the side, with ties broken by the global index order
+};
+
+// The side of edge (a -> b) the ray passes, computed identically by every tet that has the edge.
+inline Edge edgeSide(uint32_t ga, const glm::vec3& pa, uint32_t gb, const glm::vec3& pb) {
+  if (ga < gb) {
+    float e = pa.x * pb.y - pa.y * pb.x;
+    return {e, e >= 0.0f};
+  }
+  float e = pb.x * pa.y - pb.y * pa.x;
+  return {-e, !(e >= 0.0f)};
+}
+
+// Local cell state: the four vertices projected into the ray frame and the six edge sides.
+struct Cell {
+  uint32_t g[4];
+  glm::vec3 p[4];
+  float s[4];
+  Edge e[4][4];
+
+  void load(const TetMesh& mesh, const std::vector<float>& scalar, const RayFrame& frame, uint32_t tet) {
+    const glm::uvec4 q = mesh.tets[tet];
+    for (int k = 0; k < 4; ++k) {
+      g[k] = q[k];
+      p[k] = frame.project(mesh.positions[q[k]]);
+      s[k] = scalar[q[k]];
+    }
+    for (int i = 0; i < 4; ++i)
+      for (int j = i + 1; j < 4; ++j) {
+        e[i][j] = edgeSide(g[i], p[i], g[j], p[j]);
+        e[j][i] = {-e[i][j].value, !e[i][j].positive};
+      }
+  }
+  bool exits(int f) const {
+    const auto& v = kFaceVertices[f];
+    return e[v[0]][v[1]].positive && e[v[1]][v[2]].positive && e[v[2]][v[0]].positive;
+  }
+  float exitScore(int f) const {
+    const auto& v = kFaceVertices[f];
+    return std::min({e[v[0]][v[1]].value, e[v[1]][v[2]].value, e[v[2]][v[0]].value});
+  }
+  // Where the ray crosses face f: barycentric weights on its outward triple, from the edge
+  // values (sign +1 for an exit, -1 for an entry).
+  void crossing(int f, float sign, float w[3], float& t, float& sv) const {
+    const auto& v = kFaceVertices[f];
+    w[0] = std::max(sign * e[v[1]][v[2]].value, 0.0f);
+    w[1] = std::max(sign * e[v[2]][v[0]].value, 0.0f);
+    w[2] = std::max(sign * e[v[0]][v[1]].value, 0.0f);
+    float sum = w[0] + w[1] + w[2];
+    if (!(sum > 0.0f)) {
+      w[0] = w[1] = w[2] = 1.0f / 3.0f;
+    } else {
+      float inv = 1.0f / sum;
+      w[0] *= inv;
+      w[1] *= inv;
+      w[2] *= inv;
+    }
+    t = w[0] * p[v[0]].z + w[1] * p[v[1]].z + w[2] * p[v[2]].z;
+    sv = w[0] * s[v[0]] + w[1] * s[v[1]] + w[2] * s[v[2]];
+  }
+};
+
+// Barycentric point on a face by global vertex ids.
+struct FacePoint {
+  uint32_t g[3];
+  float w[3];
+  void set(const Cell& c, int f, const float wf[3]) {
+    const auto& v = kFaceVertices[f];
+    for (int k = 0; k < 3; ++k) {
+      g[k] = c.g[v[k]];
+      w[k] = wf[k];
+    }
+  }
+};
+
+glm::vec3 shade(const RenderSettings& s, const IsoSpec& iso, glm::vec3 n, const glm::vec3& x, const glm::vec3& d) {
+  if (glm::dot(n, d) > 0.0f) n = -n;  // two-sided: the side facing the viewer
+  glm::vec3 diffuse(0.0f), specular(0.0f);
+  for (const LightSpec& light : s.lights) {
+    glm::vec3 l;
+    switch (light.kind) {
+      case LightKind::Headlight: l = -d; break;
+      case LightKind::Directional: l = -light.direction; break;
+      default: {
+        glm::vec3 dl = light.position - x;
+        float len = glm::length(dl);
+        l = len > 0 ? dl / len : -d;
+      }
+    }
+    float ndl = glm::dot(n, l);
+    if (ndl <= 0.0f) continue;
+    diffuse += light.color * ndl;
+    glm::vec3 h = l - d;
+    float hl = glm::length(h);
+    if (hl > 0) specular += light.color * std::pow(std::max(glm::dot(n, h / hl), 0.0f), s.shading.shininess);
+  }
+  return iso.color * (s.shading.ambient + s.shading.diffuse * diffuse) + s.shading.specular * specular;
+}
+
+inline void composite(glm::vec4& acc, const glm::vec4& c) { acc += (1.0f - acc.a) * c; }
+
+}  // namespace
+
+Renderer::Renderer(const TetMesh& mesh, const FieldGradients& gradients, int field, const PreIntegrator& preintegrator)
+    : mesh_(mesh),
+      gradients_(gradients),
+      scalar_(mesh.fields.at(static_cast<size_t>(field)).values),
+      pre_(preintegrator),
+      entry_(mesh) {
+  boundsLo_ = glm::vec3(INFINITY);
+  boundsHi_ = glm::vec3(-INFINITY);
+  for (const glm::vec3& p : mesh.positions) {
+    boundsLo_ = glm::min(boundsLo_, p);
+    boundsHi_ = glm::max(boundsHi_, p);
+  }
+}
+
+float Renderer::startDistance(const Ray& ray) const {
+  // An eye inside the mesh's bounds: start the walk outside them, behind the eye, and
+  // integrate only from the eye on (the walk itself locates the eye).
+  const glm::vec3 lo = boundsLo_ - 1e-4f, hi = boundsHi_ + 1e-4f;
+  const glm::vec3& o = ray.origin;
+  if (o.x < lo.x || o.y < lo.y || o.z < lo.z || o.x > hi.x || o.y > hi.y || o.z > hi.z) return 0.0f;
+  float back = INFINITY;
+  for (int k = 0; k < 3; ++k) {
+    float dk = -ray.direction[k];  // walking backwards
+    if (dk > 0) back = std::min(back, (hi[k] - o[k]) / dk);
+    else if (dk < 0) back = std::min(back, (lo[k] - o[k]) / dk);
+  }
+  return back + 1e-3f;
+}
+
+template <bool kVolume, bool kIso, bool kLog>
+void Renderer::traceRay(const Ray& ray, float tStart, const RenderSettings& s, PixelOut& out, RenderStats& stats,
+                        std::vector<TraceStep>* log) const {
+  const RayFrame frame(ray);
+  const int isoCount = static_cast<int>(s.isosurfaces.size());
+  EntryHit hit;
+  ++stats.entryQueries;
+  if (!entry_.next(frame.o, frame.d, 0.0f, kBoundary, hit)) return;
+  ++stats.raysInMesh;
+
+  Cell cell;
+  uint32_t tet = codeTet(hit.faceCode);
+  int entryFace = static_cast<int>(codeFace(hit.faceCode));
+  cell.load(mesh_, scalar_, frame, tet);
+  float w[3], tIn, sIn;
+  cell.crossing(entryFace, -1.0f, w, tIn, sIn);
+  FacePoint pIn, pOut;
+  pIn.set(cell, entryFace, w);
+  float chordStart = tIn;
+  bool reentry = false;
+  int steps = 0;
+
+  while (true) {
+    if (++steps > s.maxSteps) {
+      out.stepCap = true;
+      out.stepCapTet = tet;
+      return;
+    }
+    int exitFace = -1;
+    for (int f = 0; f < 4; ++f)
+      if (f != entryFace && cell.exits(f)) {
+        exitFace = f;
+        break;
+      }
+    if (exitFace < 0) {
+      // No face passes the strict test: a ray exactly through a vertex or along an edge.
+      ++stats.ambiguousExits;
+      float best = -INFINITY;
+      for (int f = 0; f < 4; ++f)
+        if (f != entryFace && cell.exitScore(f) > best) {
+          best = cell.exitScore(f);
+          exitFace = f;
+        }
+    }
+    float tOut, sOut;
+    cell.crossing(exitFace, 1.0f, w, tOut, sOut);
+    tOut = std::max(tOut, tIn);
+    if constexpr (kIso) pOut.set(cell, exitFace, w);
+    if constexpr (kLog)
+      log->push_back(TraceStep{tet, entryFace, exitFace, tIn - tStart, tOut - tStart, sIn, sOut, reentry});
+    reentry = false;
+
+    if (tOut <= tStart) {
+      ++stats.behindEyeSteps;
+    } else {
+      ++stats.cellSteps;
+      // Clip the segment to start at the eye.
+      float a = tIn, sa = sIn, fa = 0.0f;
+      if (a < tStart) {
+        fa = (tStart - tIn) / (tOut - tIn);
+        sa = sIn + fa * (sOut - sIn);
+        a = tStart;
+      }
+      out.walkLength += double(tOut) - double(a);
+      ++out.segments;
+      if constexpr (kIso) {
+        // Isosurface crossings in this segment, in ray order; (s >= value) decides the side,
+        // so a vertex exactly at the isovalue is crossed once.
+        float segLen = tOut - tIn;
+        const bool up = sOut > sa;
+        for (int k = 0; k < isoCount && out.acc.a < s.earlyTermination; ++k) {
+          const IsoSpec& iso = s.isosurfaces[up ? k : isoCount - 1 - k];
+          if ((sa >= iso.value) == (sOut >= iso.value)) continue;
+          float f = (iso.value - sIn) / (sOut - sIn);
+          f = std::clamp(f, fa, 1.0f);
+          float tHit = tIn + f * segLen;
+          if constexpr (kVolume) {
+            composite(out.acc, s.integrator == Integrator::Table ? pre_.segment(sa, iso.value, tHit - a)
+                                                                 : pre_.segmentExact(sa, iso.value, tHit - a));
+          }
+          glm::vec3 grad(0.0f);
+          for (int c = 0; c < 3; ++c) {
+            grad += (1.0f - f) * pIn.w[c] * gradients_.vertexGradient[pIn.g[c]];
+            grad += f * pOut.w[c] * gradients_.vertexGradient[pOut.g[c]];
+          }
+          float gl = glm::length(grad);
+          glm::vec3 n = gl > 0 ? grad / gl : -frame.d;
+          glm::vec3 x = frame.o + tHit * frame.d;
+          glm::vec3 rgb = shade(s, iso, n, x, frame.d);
+          composite(out.acc, glm::vec4(rgb * iso.opacity, iso.opacity));
+          ++stats.isoHits;
+          if (out.iso < 0) {
+            out.iso = static_cast<int>(&iso - s.isosurfaces.data());
+            out.depth = tHit - tStart;
+            out.normal = glm::dot(n, frame.d) > 0 ? -n : n;
+          }
+          a = tHit;
+          sa = iso.value;
+        }
+      }
+      if constexpr (kVolume) {
+        if (out.acc.a < s.earlyTermination)
+          composite(out.acc, s.integrator == Integrator::Table ? pre_.segment(sa, sOut, tOut - a)
+                                                               : pre_.segmentExact(sa, sOut, tOut - a));
+      }
+      if (out.acc.a >= s.earlyTermination) {
+        ++stats.earlyTerminated;
+        return;
+      }
+    }
+
+    const uint32_t code = faceCode(tet, static_cast<uint32_t>(exitFace));
+    const uint32_t nb = mesh_.neighbors[code];
+    if (nb == kBoundary) {
+      // Left the mesh: Embree finds where the ray enters again (cavities, holes, seams).
+      ++stats.entryQueries;
+      float tNear = std::max(tOut - 1e-5f, chordStart + 1e-7f);
+      if (!entry_.next(frame.o, frame.d, tNear, code, hit)) return;
+      ++stats.reentries;
+      tet = codeTet(hit.faceCode);
+      entryFace = static_cast<int>(codeFace(hit.faceCode));
+      cell.load(mesh_, scalar_, frame, tet);
+      cell.crossing(entryFace, -1.0f, w, tIn, sIn);
+      tIn = std::max(tIn, tOut);
+      if constexpr (kIso) pIn.set(cell, entryFace, w);
+      chordStart = tIn;
+      reentry = true;
+      continue;
+    }
+    tet = codeTet(nb);
+    entryFace = static_cast<int>(codeFace(nb));
+    cell.load(mesh_, scalar_, frame, tet);
+    tIn = tOut;
+    sIn = sOut;
+    if constexpr (kIso) pIn = pOut;
+  }
+}
+
+void Renderer::dispatch(const Ray& ray, float tStart, const RenderSettings& s, PixelOut& out, RenderStats& stats,
+                        std::vector<TraceStep>* log) const {
+  const bool iso = !s.isosurfaces.empty();
+  if (log) {
+    traceRay<true, true, true>(ray, tStart, s, out, stats, log);
+  } else if (s.volume && iso) {
+    traceRay<true, true, false>(ray, tStart, s, out, stats, nullptr);
+  } else if (s.volume) {
+    traceRay<true, false, false>(ray, tStart, s, out, stats, nullptr);
+  } else if (iso) {
+    traceRay<false, true, false>(ray, tStart, s, out, stats, nullptr);
+  } else {
+    traceRay<false, false, false>(ray, tStart, s, out, stats, nullptr);
+  }
+}
+
+Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStats& stats) const {
+  if (static_cast<int>(s.isosurfaces.size()) > kMaxIsosurfaces)
+    throw InputError("at most " + std::to_string(kMaxIsosurfaces) + " isosurfaces per scene");
+  Timer timer;
+  Frame frame;
+  const int W = camera.width(), H = camera.height();
+  frame.width = W;
+  frame.height = H;
+  const size_t n = size_t(W) * size_t(H);
+  frame.color.assign(n, glm::vec4(0.0f));
+  frame.depth.assign(n, INFINITY);
+  frame.normal.assign(n, glm::vec3(0.0f));
+  frame.isoId.assign(n, -1);
+  const int tile = std::max(1, s.tileSize);
+  const int tilesX = (W + tile - 1) / tile, tilesY = (H + tile - 1) / tile;
+  std::vector<RenderStats> tileStats(size_t(tilesX) * tilesY);
+  const glm::vec4 bg = s.background;
+  tbb::parallel_for(tbb::blocked_range<int>(0, tilesX * tilesY, 1), [&](const tbb::blocked_range<int>& r) {
+    for (int ti = r.begin(); ti != r.end(); ++ti) {
+      RenderStats& st = tileStats[size_t(ti)];
+      const int x0 = (ti % tilesX) * tile, y0 = (ti / tilesX) * tile;
+      for (int y = y0; y < std::min(H, y0 + tile); ++y)
+        for (int x = x0; x < std::min(W, x0 + tile); ++x) {
+          Ray ray = camera.ray(x + 0.5, y + 0.5);
+          float back = startDistance(ray);
+          Ray walk{ray.origin - back * ray.direction, ray.direction};
+          PixelOut out;
+          ++st.rays;
+          dispatch(walk, back, s, out, st, nullptr);
+          if (out.stepCap) {
+            if (!st.stepCapRays) {
+              st.firstStepCapX = x;
+              st.firstStepCapY = y;
+              st.firstStepCapTet = out.stepCapTet;
+            }
+            ++st.stepCapRays;
+          }
+          const size_t i = size_t(y) * W + x;
+          glm::vec4 c = out.acc;
+          c += (1.0f - c.a) * glm::vec4(glm::vec3(bg) * bg.a, bg.a);
+          frame.color[i] = c;
+          if (out.iso >= 0) {
+            frame.depth[i] = out.depth / static_cast<float>(mesh_.normalization.scale);
+            frame.normal[i] = out.normal;
+            frame.isoId[i] = out.iso;
+          }
+        }
+    }
+  });
+  for (const RenderStats& t : tileStats) stats.add(t);
+  stats.seconds += timer.seconds();
+  return frame;
+}
+
+glm::vec4 Renderer::tracePixel(const Camera& camera, const RenderSettings& s, int x, int y,
+                               std::vector<TraceStep>& steps) const {
+  Ray ray = camera.ray(x + 0.5, y + 0.5);
+  float back = startDistance(ray);
+  Ray walk{ray.origin - back * ray.direction, ray.direction};
+  PixelOut out;
+  RenderStats st;
+  dispatch(walk, back, s, out, st, &steps);
+  const glm::vec4 bg = s.background;
+  return out.acc + (1.0f - out.acc.a) * glm::vec4(glm::vec3(bg) * bg.a, bg.a);
+}
+
+Renderer::ChordCheck Renderer::checkChords(const Ray& ray) const {
+  ChordCheck check;
+  RenderSettings s;
+  s.volume = false;
+  s.maxSteps = 1 << 22;
+  PixelOut out;
+  RenderStats st;
+  traceRay<false, false, false>(ray, 0.0f, s, out, st, nullptr);
+  check.walkLength = out.walkLength;
+  check.walkSegments = out.segments;
+  check.stepCap = out.stepCap;
+  // Embree's chords: alternate entries and exits.
+  EntryHit in, outHit;
+  float tNear = 0.0f;
+  uint32_t skip = kBoundary;
+  while (entry_.next(ray.origin, ray.direction, tNear, skip, in)) {
+    if (!entry_.nextExit(ray.origin, ray.direction, in.t, in.faceCode, outHit)) break;
+    check.embreeLength += double(outHit.t) - double(in.t);
+    ++check.embreeChords;
+    tNear = std::max(outHit.t - 1e-5f, in.t + 1e-7f);
+    skip = outHit.faceCode;
+  }
+  return check;
+}
+
+RenderSettings makeRenderSettings(const SceneDesc& scene, const Normalization& normalization) {
+  RenderSettings s;
+  s.volume = scene.render.volume;
+  s.integrator = scene.render.integrator;
+  std::vector<IsosurfaceDesc> isos = scene.isosurfaces;
+  if (static_cast<int>(isos.size()) > kMaxIsosurfaces)
+    throw InputError(scene.sourceFile + ": at most " + std::to_string(kMaxIsosurfaces) + " isosurfaces");
+  // Sorted by value: a segment meets its crossings in value order.
+  std::stable_sort(isos.begin(), isos.end(), [](const auto& a, const auto& b) { return a.value < b.value; });
+  for (const IsosurfaceDesc& d : isos) s.isosurfaces.push_back(IsoSpec{d.value, d.color, d.opacity});
+  for (const LightDesc& l : scene.lights) {
+    LightSpec ls;
+    ls.kind = l.kind;
+    glm::dvec3 dir = glm::length(l.direction) > 0 ? glm::normalize(l.direction) : glm::dvec3(0, 0, -1);
+    ls.direction = glm::vec3(dir);
+    ls.position = glm::vec3(normalization.toUnit(l.position));
+    ls.color = l.color * l.intensity;
+    s.lights.push_back(ls);
+  }
+  s.shading = scene.shading;
+  s.background = scene.image.background;
+  s.earlyTermination = scene.render.earlyTermination;
+  s.tileSize = scene.render.tileSize;
+  s.maxSteps = scene.render.maxSteps;
+  return s;
+}
+
+TransferFunction makeTransferFunction(const TransferFunctionDesc& desc, float fieldMin, float fieldMax) {
+  if (!desc.points.empty()) return TransferFunction(desc.points);
+  glm::vec2 range = desc.range.value_or(glm::vec2(fieldMin, fieldMax));
+  if (!(range.y > range.x)) range.y = range.x + 1.0f;
+  const int n = std::max(2, desc.colormapSamples);
+  std::vector<glm::vec3> colors = colormapSamples(desc.colormap, n);
+  std::vector<glm::vec2> opacity = desc.opacity;
+  if (opacity.empty()) opacity = {{range.x, 0.0f}, {range.y, desc.opacityScale}};
+  std::sort(opacity.begin(), opacity.end(), [](auto a, auto b) { return a.x < b.x; });
+  auto tauAt = [&](float v) {
+    if (v <= opacity.front().x) return opacity.front().y;
+    if (v >= opacity.back().x) return opacity.back().y;
+    for (size_t i = 1; i < opacity.size(); ++i)
+      if (v <= opacity[i].x) {
+        float f = (v - opacity[i - 1].x) / std::max(opacity[i].x - opacity[i - 1].x, 1e-30f);
+        return opacity[i - 1].y + f * (opacity[i].y - opacity[i - 1].y);
+      }
+    return opacity.back().y;
+  };
+  auto colorAt = [&](float v) {
+    float f = std::clamp((v - range.x) / (range.y - range.x), 0.0f, 1.0f) * float(n - 1);
+    int i = std::min(int(f), n - 2);
+    return glm::mix(colors[size_t(i)], colors[size_t(i) + 1], f - float(i));
+  };
+  std::vector<float> values;
+  for (int i = 0; i < n; ++i) values.push_back(range.x + (range.y - range.x) * float(i) / float(n - 1));
+  for (const glm::vec2& o : opacity) values.push_back(o.x);
+  std::sort(values.begin(), values.end());
+  values.erase(std::unique(values.begin(), values.end()), values.end());
+  std::vector<TfPoint> points;
+  for (float v : values) points.push_back(TfPoint{v, colorAt(v), tauAt(v)});
+  return TransferFunction(points);
+}
+
+}  // namespace photic

@@ -1,0 +1,134 @@
+#pragma once
+// The ray caster: Embree finds where each ray enters the mesh, a watertight walk through
+// the face adjacency visits every cell it crosses, each cell segment is integrated with the
+// (partially pre-integrated) transfer function, and isosurface crossings are shaded and
+// composited in depth order. Front to back, premultiplied alpha.
+//
+// The walk works in the ray's own frame (u, v, d): every vertex is projected to (x, y, z)
+// with z the depth along the ray; the ray is the origin of the (x, y) plane. The side of an
+// edge (a, b) the ray passes is the sign of x_a y_b - y_a x_b, always computed with a < b by
+// global vertex index and with ties counted as positive, so the two tets sharing a face
+// agree bit for bit on which face the ray leaves through: no cracks, no double visits.
+// render/CMakeLists.txt builds this file without floating-point contraction.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "core/camera.h"
+#include "core/scene.h"
+#include "core/transfer_function.h"
+#include "mesh/tet_mesh.h"
+#include "render/entry_scene.h"
+
+namespace photic {
+
+struct IsoSpec {
+  float value = 0;
+  glm::vec3 color{1.0f};
+  float opacity = 1.0f;
+};
+
+struct LightSpec {
+  LightKind kind = LightKind::Headlight;
+  glm::vec3 direction{0.0f, 0.0f, -1.0f};  // directional: travel direction, unit
+  glm::vec3 position{0.0f};                // point: unit-cube coordinates
+  glm::vec3 color{1.0f};                   // colour times intensity
+};
+
+// Everything a frame needs besides the camera, in unit-cube coordinates.
+struct RenderSettings {
+  bool volume = true;
+  Integrator integrator = Integrator::Table;
+  std::vector<IsoSpec> isosurfaces;  // at most kMaxIsosurfaces
+  std::vector<LightSpec> lights;
+  ShadingDesc shading;
+  glm::vec4 background{1.0f};
+  float earlyTermination = 0.99f;
+  int tileSize = 16;
+  int maxSteps = 1 << 20;
+};
+constexpr int kMaxIsosurfaces = 32;
+
+// Counters of one frame. Summed over threads in a fixed order: the same for every thread count.
+struct RenderStats {
+  uint64_t rays = 0;             // primary rays
+  uint64_t raysInMesh = 0;       // rays that entered the mesh at least once
+  uint64_t cellSteps = 0;        // cells crossed (segments integrated)
+  uint64_t entryQueries = 0;     // Embree queries (first entries and re-entries)
+  uint64_t reentries = 0;        // entries after leaving the mesh (non-convex boundary)
+  uint64_t isoHits = 0;
+  uint64_t behindEyeSteps = 0;   // steps walked to reach an eye inside the mesh's bounds
+  uint64_t ambiguousExits = 0;   // degenerate exit choices (ray exactly through an edge/vertex)
+  uint64_t earlyTerminated = 0;
+  uint64_t stepCapRays = 0;      // rays stopped by the step cap (a bug: see firstStepCapPixel)
+  int firstStepCapX = -1, firstStepCapY = -1;
+  uint32_t firstStepCapTet = kBoundary;
+  double seconds = 0;
+  void add(const RenderStats& o);
+};
+
+// Per pixel: colour over the background, and the first isosurface hit.
+struct Frame {
+  int width = 0, height = 0;
+  std::vector<glm::vec4> color;   // composited over the background (rgb not premultiplied by the background)
+  std::vector<float> depth;       // distance from the eye to the first isosurface hit, data units; +inf if none
+  std::vector<glm::vec3> normal;  // unit normal at that hit (facing the viewer); 0 if none
+  std::vector<int32_t> isoId;     // index of that isosurface; -1 if none
+};
+
+// One step of a traced ray, for `photic render --pixel`.
+struct TraceStep {
+  uint32_t tet;
+  int entryFace, exitFace;  // local faces; -1 entry: the ray started inside
+  float tIn, tOut;          // ray parameter (unit-cube lengths)
+  float sIn, sOut;          // scalar at entry and exit
+  bool reentry;             // the ray entered the mesh here after a gap (Embree)
+};
+
+class Renderer {
+ public:
+  // Keeps references: mesh, gradients and the pre-integrator must outlive the renderer.
+  Renderer(const TetMesh& mesh, const FieldGradients& gradients, int field, const PreIntegrator& preintegrator);
+
+  Frame render(const Camera& camera, const RenderSettings& settings, RenderStats& stats) const;
+  // The colour of one pixel, and every cell its ray crosses.
+  glm::vec4 tracePixel(const Camera& camera, const RenderSettings& settings, int x, int y,
+                       std::vector<TraceStep>& steps) const;
+
+  // For the chord-length invariant: the ray's total in-mesh length by the walk, and the
+  // total length of its chords between Embree's entry and exit faces (unit-cube units).
+  struct ChordCheck {
+    double walkLength = 0, embreeLength = 0;
+    int walkSegments = 0, embreeChords = 0;
+    bool stepCap = false;
+  };
+  ChordCheck checkChords(const Ray& ray) const;
+
+  const EntryScene& entryScene() const { return entry_; }
+  const TetMesh& mesh() const { return mesh_; }
+
+ private:
+  struct PixelOut;
+  template <bool kVolume, bool kIso, bool kLog>
+  void traceRay(const Ray& ray, float tStart, const RenderSettings& s, PixelOut& out, RenderStats& stats,
+                std::vector<TraceStep>* log) const;
+  void dispatch(const Ray& ray, float tStart, const RenderSettings& s, PixelOut& out, RenderStats& stats,
+                std::vector<TraceStep>* log) const;
+  float startDistance(const Ray& ray) const;
+
+  const TetMesh& mesh_;
+  const FieldGradients& gradients_;
+  const std::vector<float>& scalar_;
+  const PreIntegrator& pre_;
+  EntryScene entry_;
+  glm::vec3 boundsLo_, boundsHi_;
+};
+
+// RenderSettings from a scene (lights mapped into unit-cube coordinates).
+RenderSettings makeRenderSettings(const SceneDesc& scene, const Normalization& normalization);
+// The transfer function a scene describes, for a field's range.
+TransferFunction makeTransferFunction(const TransferFunctionDesc& desc, float fieldMin, float fieldMax);
+
+}  // namespace photic

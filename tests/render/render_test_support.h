@@ -1,0 +1,44 @@
+#pragma once
+// Small scenes for the renderer tests: a mesh, its gradients, a transfer function.
+#include <memory>
+
+#include "core/camera.h"
+#include "core/transfer_function.h"
+#include "mesh/build/grid.h"
+#include "mesh/tet_mesh.h"
+#include "render/renderer.h"
+
+namespace photic::test {
+
+struct RenderFixture {
+  TetMesh mesh;
+  FieldGradients gradients;
+  std::unique_ptr<PreIntegrator> pre;
+  std::unique_ptr<Renderer> renderer;
+
+  RenderFixture(TetMesh m, const TransferFunction& tf, int field = 0, int tableSize = 512)
+      : mesh(std::move(m)) {
+    gradients = computeGradients(mesh, field);
+    pre = std::make_unique<PreIntegrator>(tf, tableSize);
+    renderer = std::make_unique<Renderer>(mesh, gradients, field, *pre);
+  }
+};
+
+inline TetMesh gridMesh(uint32_t n, GridSplit split, const std::string& name, ScalarFunction f,
+                        glm::dvec3 lo = glm::dvec3(-1.0), glm::dvec3 hi = glm::dvec3(1.0)) {
+  GridSpec spec;
+  spec.points = {n, n, n};
+  spec.split = split;
+  spec.lo = lo;
+  spec.hi = hi;
+  return TetMesh::build(buildGrid(spec, {{name, std::move(f)}}));
+}
+
+// A camera in unit-cube coordinates looking at the origin from `eye`.
+inline Camera lookAt(glm::dvec3 eye, int w, int h, double fov = 30.0, Projection p = Projection::Perspective,
+                     double orthoHeight = 1.5) {
+  glm::dvec3 up = std::abs(glm::normalize(eye).z) > 0.9 ? glm::dvec3(0, 1, 0) : glm::dvec3(0, 0, 1);
+  return Camera(p, eye, glm::dvec3(0.0), up, fov, orthoHeight, w, h);
+}
+
+}  // namespace photic::test

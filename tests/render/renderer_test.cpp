@@ -1,0 +1,170 @@
+#include "render/renderer.h"
+
+#include <gtest/gtest.h>
+
+#include <tbb/global_control.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+
+#include "render_test_support.h"
+
+namespace photic {
+namespace {
+
+using test::RenderFixture;
+
+TransferFunction constantTf(float tau, glm::vec3 color = {0.2f, 0.6f, 0.9f}) {
+  return TransferFunction({TfPoint{-1e6f, color, tau}, TfPoint{1e6f, color, tau}});
+}
+
+RenderSettings dvrOnly() {
+  RenderSettings s;
+  s.background = glm::vec4(0.0f);
+  s.earlyTermination = 1.0f;
+  return s;
+}
+
+TEST(Renderer, BeerLambertThroughConstantBox) {
+  // The cube [-1,1]^3 is the unit cube [-0.5,0.5]^3 after normalisation: every axis-parallel
+  // ray through it has length 1.
+  const float tau = 1.7f;
+  RenderFixture fx(test::gridMesh(7, GridSplit::Six, "c", [](const glm::dvec3&) { return 0.5; }), constantTf(tau));
+  Camera cam = test::lookAt({0.0, 0.0, 3.0}, 32, 32, 30.0, Projection::Orthographic, 0.9);
+  RenderStats stats;
+  Frame f = fx.renderer->render(cam, dvrOnly(), stats);
+  const float alpha = 1.0f - std::exp(-tau);
+  for (const glm::vec4& c : f.color) {
+    EXPECT_NEAR(c.a, alpha, 1e-5);
+    EXPECT_NEAR(c.r, 0.2f * alpha, 1e-5);
+    EXPECT_NEAR(c.b, 0.9f * alpha, 1e-5);
+  }
+  EXPECT_EQ(stats.raysInMesh, 32u * 32u);
+  EXPECT_EQ(stats.stepCapRays, 0u);
+}
+
+TEST(Renderer, LinearFieldThroughSlabMatchesOneSegment) {
+  // s = z is linear along a ray parallel to z: the whole chord is one linear segment, so the
+  // walk's composition of per-cell pieces must equal the exact integral of the chord.
+  TransferFunction tf({TfPoint{-1.0f, {1.0f, 0.2f, 0.0f}, 0.5f}, TfPoint{0.0f, {0.1f, 0.9f, 0.3f}, 3.0f},
+                       TfPoint{0.4f, {0.0f, 0.3f, 1.0f}, 0.2f}, TfPoint{1.0f, {0.8f, 0.8f, 0.8f}, 2.0f}});
+  RenderFixture fx(test::gridMesh(9, GridSplit::Five, "z", [](const glm::dvec3& p) { return p.z; }), tf);
+  Camera cam = test::lookAt({0.0, 0.0, 3.0}, 16, 16, 30.0, Projection::Orthographic, 0.9);
+  RenderSettings s = dvrOnly();
+  s.integrator = Integrator::Exact;
+  RenderStats stats;
+  Frame f = fx.renderer->render(cam, s, stats);
+  // The ray goes down from z = 1 to z = -1: length 1 in unit-cube coordinates.
+  glm::vec4 expected = fx.pre->segmentExact(1.0f, -1.0f, 1.0f);
+  for (const glm::vec4& c : f.color)
+    for (int k = 0; k < 4; ++k) EXPECT_NEAR(c[k], expected[k], 2e-5);
+  // And the table integrator within 1/255.
+  s.integrator = Integrator::Table;
+  f = fx.renderer->render(cam, s, stats);
+  for (const glm::vec4& c : f.color)
+    for (int k = 0; k < 4; ++k) EXPECT_NEAR(c[k], expected[k], 1.0 / 255);
+}
+
+TEST(Renderer, SphereIsosurfaceDepthMatchesAnalyticIntersection) {
+  const double r = 0.6;
+  const uint32_t n = 33;
+  RenderFixture fx(test::gridMesh(n, GridSplit::Six, "d", [](const glm::dvec3& p) { return glm::length(p); }),
+                   constantTf(0.0f));
+  const glm::dvec3 eyeData(0.3, -2.5, 1.1);
+  const double scale = fx.mesh.normalization.scale;  // 0.5
+  Camera cam = test::lookAt(eyeData * scale, 48, 48, 35.0);
+  RenderSettings s;
+  s.volume = false;
+  s.isosurfaces = {IsoSpec{float(r), glm::vec3(1.0f), 1.0f}};
+  s.lights = {LightSpec{}};
+  RenderStats stats;
+  Frame f = fx.renderer->render(cam, s, stats);
+  const double h = 2.0 / (n - 1);
+  int hits = 0;
+  for (int y = 0; y < 48; ++y)
+    for (int x = 0; x < 48; ++x) {
+      Ray ray = cam.ray(x + 0.5, y + 0.5);
+      glm::dvec3 o = glm::dvec3(ray.origin) / scale, d = glm::normalize(glm::dvec3(ray.direction));
+      double b = glm::dot(o, d), c = glm::dot(o, o) - r * r, disc = b * b - c;
+      size_t i = size_t(y) * 48 + x;
+      if (disc < 0.02) continue;  // grazing rays: the piecewise-linear surface may differ
+      double t = -b - std::sqrt(disc);
+      ASSERT_EQ(f.isoId[i], 0) << x << "," << y;
+      // Linear interpolation of |p| over tets with edges up to h sqrt 3 moves the surface
+      // inwards by O(h^2 / r).
+      EXPECT_NEAR(f.depth[i], t, 1.5 * h * h / r) << x << "," << y;
+      ++hits;
+    }
+  EXPECT_GT(hits, 400);
+  EXPECT_GE(stats.isoHits, static_cast<uint64_t>(hits));
+}
+
+TEST(Renderer, OutputIndependentOfThreadCount) {
+  TransferFunction tf({TfPoint{0.0f, {1, 0, 0}, 0.5f}, TfPoint{0.8f, {0, 1, 0}, 4.0f}, TfPoint{1.8f, {0, 0, 1}, 1.0f}});
+  RenderFixture fx(test::gridMesh(12, GridSplit::Five, "d", [](const glm::dvec3& p) { return glm::length(p); }), tf);
+  Camera cam = test::lookAt({1.2, -1.9, 1.0}, 64, 48, 35.0);
+  RenderSettings s;
+  s.isosurfaces = {IsoSpec{0.7f, glm::vec3(0.9f), 0.6f}, IsoSpec{1.1f, glm::vec3(0.5f, 0.5f, 1.0f), 0.4f}};
+  s.lights = {LightSpec{}};
+  std::vector<Frame> frames;
+  for (int threads : {1, 2, 8}) {
+    tbb::global_control gc(tbb::global_control::max_allowed_parallelism, threads);
+    RenderStats stats;
+    frames.push_back(fx.renderer->render(cam, s, stats));
+  }
+  for (size_t k = 1; k < frames.size(); ++k) {
+    EXPECT_EQ(0, std::memcmp(frames[0].color.data(), frames[k].color.data(), frames[0].color.size() * 16));
+    EXPECT_EQ(frames[0].isoId, frames[k].isoId);
+    EXPECT_EQ(0, std::memcmp(frames[0].depth.data(), frames[k].depth.data(), frames[0].depth.size() * 4));
+  }
+}
+
+TEST(Renderer, CameraInsideTheMesh) {
+  // A constant box seen from its centre: every ray travels 0.5 unit-cube lengths or more.
+  const float tau = 2.0f;
+  RenderFixture fx(test::gridMesh(6, GridSplit::Six, "c", [](const glm::dvec3&) { return 1.0; }), constantTf(tau));
+  Camera cam(Projection::Perspective, {0.0, 0.0, 0.0}, {0.0, 1.0, 0.0}, {0.0, 0.0, 1.0}, 60.0, 1.0, 16, 16);
+  RenderStats stats;
+  Frame f = fx.renderer->render(cam, dvrOnly(), stats);
+  for (int y = 0; y < 16; ++y)
+    for (int x = 0; x < 16; ++x) {
+      Ray ray = cam.ray(x + 0.5, y + 0.5);
+      // Distance from the centre to the cube's face along the ray.
+      glm::vec3 d = ray.direction;
+      float len = 0.5f / std::max({std::abs(d.x), std::abs(d.y), std::abs(d.z)});
+      EXPECT_NEAR(f.color[size_t(y) * 16 + x].a, 1.0f - std::exp(-tau * len), 1e-4) << x << "," << y;
+    }
+  EXPECT_GT(stats.behindEyeSteps, 0u);
+}
+
+TEST(Renderer, ChordLengthInvariantOnGeneratedMeshes) {
+  for (GridSplit split : {GridSplit::Six, GridSplit::Five}) {
+    RenderFixture fx(test::gridMesh(10, split, "x", [](const glm::dvec3& p) { return p.x; }), constantTf(1.0f));
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    int inMesh = 0;
+    for (int i = 0; i < 3000; ++i) {
+      glm::vec3 target(0.45f * u(rng), 0.45f * u(rng), 0.45f * u(rng));
+      glm::vec3 origin = 2.0f * glm::normalize(glm::vec3(u(rng), u(rng), u(rng)));
+      Ray ray{origin, glm::normalize(target - origin)};
+      // Every tenth ray runs along a grid line (an edge of many tets), or through a face
+      // diagonal's plane: the degenerate cases of the exit test.
+      if (i % 10 == 0) {
+        // Interior grid lines only: a ray in the boundary's own plane has no defined inside.
+        float y = -0.5f + float(1 + i % 8) / 9.0f, z = -0.5f + float(1 + (i / 10) % 8) / 9.0f;
+        ray = Ray{glm::vec3(2.0f, y, z), glm::vec3(-1.0f, 0.0f, 0.0f)};
+        if (i % 20 == 0) ray.direction = glm::normalize(glm::vec3(-1.0f, -1.0f, 0.0f));
+      }
+      Renderer::ChordCheck c = fx.renderer->checkChords(ray);
+      ASSERT_FALSE(c.stepCap);
+      if (c.embreeChords == 0) continue;
+      ++inMesh;
+      EXPECT_NEAR(c.walkLength, c.embreeLength, 1e-5 * std::max(c.embreeLength, 0.01)) << i;
+    }
+    EXPECT_GT(inMesh, 2800);
+  }
+}
+
+}  // namespace
+}  // namespace photic
