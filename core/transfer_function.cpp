@@ -209,8 +209,9 @@ PreIntegrator::PreIntegrator(TransferFunction tf, int tableSize) : tf_(std::move
   });
 }
 
-float PreIntegrator::psiTable(float tauFD, float tauBD) const {
-  const int n = size_;
+namespace {
+// Bilinear lookup in the warped Psi table (inlined into the per-cell integrator).
+inline float lookupPsi(const float* psi, int n, float tauFD, float tauBD) {
   const float last = float(n - 1);
   // fmin/fmax also send a NaN to a valid cell.
   const float x = std::fmin(std::fmax(tableCoord(tauFD) * last, 0.0f), last);
@@ -218,12 +219,27 @@ float PreIntegrator::psiTable(float tauFD, float tauBD) const {
   const int i = std::min(static_cast<int>(x), n - 2);
   const int j = std::min(static_cast<int>(y), n - 2);
   const float fx = x - float(i), fy = y - float(j);
-  const float* r0 = psi_.data() + static_cast<size_t>(j) * n + i;
+  const float* r0 = psi + static_cast<size_t>(j) * n + i;
   const float* r1 = r0 + n;
   const float p0 = r0[0] + fx * (r0[1] - r0[0]);
   const float p1 = r1[0] + fx * (r1[1] - r1[0]);
   return p0 + fy * (p1 - p0);
 }
+
+// Thin pieces (the common case in a fine mesh): Psi from the Taylor series of exp(-phi) with
+// phi(u) = a u + c u^2, c = (b - a) / 2, integrated term by term to third order; the first
+// dropped term is below max(a, b)^4 / 120 < 1e-6 for max(a, b) < kThin.
+constexpr float kThin = 0.1f;
+inline float thinPsi(float a, float b) {
+  const float c = 0.5f * (b - a);
+  const float i1 = a * 0.5f + c * (1.0f / 3.0f);
+  const float i2 = a * a * (1.0f / 3.0f) + a * c * 0.5f + c * c * 0.2f;
+  const float i3 = a * a * a * 0.25f + a * a * c * 0.6f + a * c * c * 0.5f + c * c * c * (1.0f / 7.0f);
+  return 1.0f - i1 + 0.5f * i2 - i3 * (1.0f / 6.0f);
+}
+}  // namespace
+
+float PreIntegrator::psiTable(float tauFD, float tauBD) const { return lookupPsi(psi_.data(), size_, tauFD, tauBD); }
 
 // Psi(a, b) = int_0^1 exp(-phi(u)) du with phi(u) = a u + (b - a) u^2 / 2 (tau linear from a
 // to b over a unit length). Composite 16-point Gauss-Legendre: the panels split [0, U] where phi
@@ -280,7 +296,7 @@ glm::vec4 PreIntegrator::integrate(float sf, float sb, float length) const {
     R alpha, zeta, psi;
     transmittance(x, alpha, zeta);
     if constexpr (kExact) psi = psiExact(a, b);
-    else psi = psiTable(a, b);
+    else psi = std::max(a, b) < kThin ? thinPsi(a, b) : lookupPsi(psi_.data(), size_, a, b);
     psi = std::min(std::max(psi, zeta), R(1));  // zeta <= Psi <= 1 holds exactly
     const V3 rgb = cf * (R(1) - psi) + cb * (psi - zeta);
     const R w = R(1) - acc.a;

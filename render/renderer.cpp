@@ -71,67 +71,53 @@ inline Edge edgeSide(uint32_t ga, const glm::vec3& pa, uint32_t gb, const glm::v
   return {-e, !(e >= 0.0f)};
 }
 
-// Local cell state: the four vertices projected into the ray frame and the six edge sides.
-struct Cell {
-  uint32_t g[4];
-  glm::vec3 p[4];
-  float s[4];
-  Edge e[4][4];
-
-  void load(const TetMesh& mesh, const std::vector<float>& scalar, const RayFrame& frame, uint32_t tet) {
-    const glm::uvec4 q = mesh.tets[tet];
-    for (int k = 0; k < 4; ++k) {
-      g[k] = q[k];
-      p[k] = frame.project(mesh.positions[q[k]]);
-      s[k] = scalar[q[k]];
-    }
-    for (int i = 0; i < 4; ++i)
-      for (int j = i + 1; j < 4; ++j) {
-        e[i][j] = edgeSide(g[i], p[i], g[j], p[j]);
-        e[j][i] = {-e[i][j].value, !e[i][j].positive};
-      }
-  }
-  bool exits(int f) const {
-    const auto& v = kFaceVertices[f];
-    return e[v[0]][v[1]].positive && e[v[1]][v[2]].positive && e[v[2]][v[0]].positive;
-  }
-  float exitScore(int f) const {
-    const auto& v = kFaceVertices[f];
-    return std::min({e[v[0]][v[1]].value, e[v[1]][v[2]].value, e[v[2]][v[0]].value});
-  }
-  // Where the ray crosses face f: barycentric weights on its outward triple, from the edge
-  // values (sign +1 for an exit, -1 for an entry).
-  void crossing(int f, float sign, float w[3], float& t, float& sv) const {
-    const auto& v = kFaceVertices[f];
-    w[0] = std::max(sign * e[v[1]][v[2]].value, 0.0f);
-    w[1] = std::max(sign * e[v[2]][v[0]].value, 0.0f);
-    w[2] = std::max(sign * e[v[0]][v[1]].value, 0.0f);
-    float sum = w[0] + w[1] + w[2];
-    if (!(sum > 0.0f)) {
-      w[0] = w[1] = w[2] = 1.0f / 3.0f;
-    } else {
-      float inv = 1.0f / sum;
-      w[0] *= inv;
-      w[1] *= inv;
-      w[2] *= inv;
-    }
-    t = w[0] * p[v[0]].z + w[1] * p[v[1]].z + w[2] * p[v[2]].z;
-    sv = w[0] * s[v[0]] + w[1] * s[v[1]] + w[2] * s[v[2]];
-  }
+// A vertex in the ray frame: global id, projection (x, y, depth z) and scalar.
+struct RayVertex {
+  uint32_t id;
+  glm::vec3 p;
+  float s;
 };
 
-// Barycentric point on a face by global vertex ids.
+inline RayVertex loadVertex(const TetMesh& mesh, const std::vector<float>& scalar, const RayFrame& frame,
+                            uint32_t id) {
+  return RayVertex{id, frame.project(mesh.positions[id]), scalar[id]};
+}
+
+inline Edge side(const RayVertex& a, const RayVertex& b) { return edgeSide(a.id, a.p, b.id, b.p); }
+
+// Where the ray crosses triangle (a, b, c), from the edge values of its three edges
+// (oriented so that the crossing has them positive): barycentric weights, depth, scalar.
+inline void crossing(const RayVertex& a, const RayVertex& b, const RayVertex& c, float eab, float ebc, float eca,
+                     float w[3], float& t, float& sv) {
+  w[0] = std::max(ebc, 0.0f);
+  w[1] = std::max(eca, 0.0f);
+  w[2] = std::max(eab, 0.0f);
+  float sum = w[0] + w[1] + w[2];
+  if (!(sum > 0.0f)) {
+    w[0] = w[1] = w[2] = 1.0f / 3.0f;
+  } else {
+    float inv = 1.0f / sum;
+    w[0] *= inv;
+    w[1] *= inv;
+    w[2] *= inv;
+  }
+  t = w[0] * a.p.z + w[1] * b.p.z + w[2] * c.p.z;
+  sv = w[0] * a.s + w[1] * b.s + w[2] * c.s;
+}
+
+// Barycentric point on a face by global vertex ids (for the normal at isosurface hits).
 struct FacePoint {
   uint32_t g[3];
   float w[3];
-  void set(const Cell& c, int f, const float wf[3]) {
-    const auto& v = kFaceVertices[f];
-    for (int k = 0; k < 3; ++k) {
-      g[k] = c.g[v[k]];
-      w[k] = wf[k];
-    }
+  void set(const RayVertex& a, const RayVertex& b, const RayVertex& c, const float wf[3]) {
+    g[0] = a.id;
+    g[1] = b.id;
+    g[2] = c.id;
+    for (int k = 0; k < 3; ++k) w[k] = wf[k];
   }
 };
+
+inline int localIndex(const glm::uvec4& q, uint32_t id) { return q[0] == id ? 0 : q[1] == id ? 1 : q[2] == id ? 2 : 3; }
 
 glm::vec3 shade(const RenderSettings& s, const IsoSpec& iso, glm::vec3 n, const glm::vec3& x, const glm::vec3& d) {
   if (glm::dot(n, d) > 0.0f) n = -n;  // two-sided: the side facing the viewer
@@ -200,14 +186,24 @@ void Renderer::traceRay(const Ray& ray, float tStart, const RenderSettings& s, P
   if (!entry_.next(frame.o, frame.d, 0.0f, kBoundary, hit)) return;
   ++stats.raysInMesh;
 
-  Cell cell;
+  // The walk carries the entry face (a, b, c), in the order whose normal points out of the
+  // current tet, so that each step loads and projects only the tet's fourth vertex.
   uint32_t tet = codeTet(hit.faceCode);
   int entryFace = static_cast<int>(codeFace(hit.faceCode));
-  cell.load(mesh_, scalar_, frame, tet);
+  RayVertex a, b, c;
   float w[3], tIn, sIn;
-  cell.crossing(entryFace, -1.0f, w, tIn, sIn);
+  auto enterFace = [&]() {
+    const glm::uvec4 q = mesh_.tets[tet];
+    const auto& fv = kFaceVertices[entryFace];
+    a = loadVertex(mesh_, scalar_, frame, q[fv[0]]);
+    b = loadVertex(mesh_, scalar_, frame, q[fv[1]]);
+    c = loadVertex(mesh_, scalar_, frame, q[fv[2]]);
+    // Entering: the outward edges are negative; their negatives weigh the entry point.
+    crossing(a, b, c, -side(a, b).value, -side(b, c).value, -side(c, a).value, w, tIn, sIn);
+  };
+  enterFace();
   FacePoint pIn, pOut;
-  pIn.set(cell, entryFace, w);
+  if constexpr (kIso) pIn.set(a, b, c, w);
   float chordStart = tIn;
   bool reentry = false;
   int steps = 0;
@@ -218,26 +214,33 @@ void Renderer::traceRay(const Ray& ray, float tStart, const RenderSettings& s, P
       out.stepCapTet = tet;
       return;
     }
-    int exitFace = -1;
-    for (int f = 0; f < 4; ++f)
-      if (f != entryFace && cell.exits(f)) {
-        exitFace = f;
-        break;
-      }
-    if (exitFace < 0) {
-      // No face passes the strict test: a ray exactly through a vertex or along an edge.
+    const glm::uvec4 q = mesh_.tets[tet];
+    const RayVertex v = loadVertex(mesh_, scalar_, frame, q[entryFace]);
+    // The exit face is one of (v,b,a), (v,c,b), (v,a,c): the faces opposite c, a, b.
+    const Edge ea = side(v, a), eb = side(v, b), ec = side(v, c);
+    RayVertex x, y, opposite;  // exit face (v, x, y), outward; opposite: its missing entry vertex
+    Edge ex, ey;
+    if (eb.positive && !ea.positive) {
+      x = b, y = a, opposite = c, ex = eb, ey = ea;
+    } else if (ec.positive && !eb.positive) {
+      x = c, y = b, opposite = a, ex = ec, ey = eb;
+    } else if (ea.positive && !ec.positive) {
+      x = a, y = c, opposite = b, ex = ea, ey = ec;
+    } else {
+      // All three on one side: a ray exactly through a vertex or along an edge, where the
+      // tie rule cannot decide. Take the face the ray passes most inside of.
       ++stats.ambiguousExits;
-      float best = -INFINITY;
-      for (int f = 0; f < 4; ++f)
-        if (f != entryFace && cell.exitScore(f) > best) {
-          best = cell.exitScore(f);
-          exitFace = f;
-        }
+      float sb = std::min(eb.value, -ea.value), sc = std::min(ec.value, -eb.value), sa = std::min(ea.value, -ec.value);
+      if (sb >= sc && sb >= sa) x = b, y = a, opposite = c, ex = eb, ey = ea;
+      else if (sc >= sa) x = c, y = b, opposite = a, ex = ec, ey = eb;
+      else x = a, y = c, opposite = b, ex = ea, ey = ec;
     }
+    const int exitFace = localIndex(q, opposite.id);
     float tOut, sOut;
-    cell.crossing(exitFace, 1.0f, w, tOut, sOut);
+    // Outward edges of (v, x, y): v->x is ex, x->y is the entry edge reversed, y->v is -ey.
+    crossing(v, x, y, ex.value, side(x, y).value, -ey.value, w, tOut, sOut);
     tOut = std::max(tOut, tIn);
-    if constexpr (kIso) pOut.set(cell, exitFace, w);
+    if constexpr (kIso) pOut.set(v, x, y, w);
     if constexpr (kLog)
       log->push_back(TraceStep{tet, entryFace, exitFace, tIn - tStart, tOut - tStart, sIn, sOut, reentry});
     reentry = false;
@@ -311,17 +314,19 @@ void Renderer::traceRay(const Ray& ray, float tStart, const RenderSettings& s, P
       ++stats.reentries;
       tet = codeTet(hit.faceCode);
       entryFace = static_cast<int>(codeFace(hit.faceCode));
-      cell.load(mesh_, scalar_, frame, tet);
-      cell.crossing(entryFace, -1.0f, w, tIn, sIn);
+      enterFace();
       tIn = std::max(tIn, tOut);
-      if constexpr (kIso) pIn.set(cell, entryFace, w);
+      if constexpr (kIso) pIn.set(a, b, c, w);
       chordStart = tIn;
       reentry = true;
       continue;
     }
+    // The same face seen from the neighbour points the other way: (v, y, x).
     tet = codeTet(nb);
     entryFace = static_cast<int>(codeFace(nb));
-    cell.load(mesh_, scalar_, frame, tet);
+    a = v;
+    b = y;
+    c = x;
     tIn = tOut;
     sIn = sOut;
     if constexpr (kIso) pIn = pOut;

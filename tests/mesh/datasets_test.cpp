@@ -34,6 +34,8 @@ const DatasetCase kCases[] = {
     {"vtk_post/post.vtk", 2288, 8750, 1980, 1, 0},
     {"vtk_small/tetraMesh.vtk", 55, 160, 0, 1, 0},
     {"vtk_small/Tetrahedron.vtu", 35, 96, 0, 1, 0},
+    {"rectgrid2/RectGrid2.vtk", 17061, 73600, 9008, 1, 0},
+    {"carotid/carotid.vtk", 167580, 792000, 0, 1, 0},
     {"bluntfin/bluntfinxyz.bin", 40960, 187395, 13516, 1, 77},
     {"oxygen_post/postxyz.bin", 109744, 513375, 27676, 1, 0},
     {"combustor/combxyz.bin", 47025, 215040, 15616, 1, 0},
