@@ -36,18 +36,6 @@ inline int upperBound(const TfPoint* p, int n, float s) {
   return static_cast<int>(base - p) + (base->value <= s ? 1 : 0);
 }
 
-// Index of the first point with value >= s.
-inline int lowerBound(const TfPoint* p, int n, float s) {
-  if (n == 0) return 0;
-  const TfPoint* base = p;
-  for (int len = n; len > 1;) {
-    const int half = len >> 1;
-    base = base[half].value < s ? base + half : base;
-    len -= half;
-  }
-  return static_cast<int>(base - p) + (base->value < s ? 1 : 0);
-}
-
 // C and tau at s, given i: v[i-1] <= s <= v[i] (i == 0 or n: clamped to the ends). invSpan
 // (1 / (v[i] - v[i-1])) replaces the division in float; the reference path divides in double.
 template <typename R>
@@ -199,6 +187,14 @@ PreIntegrator::PreIntegrator(TransferFunction tf, int tableSize) : tf_(std::move
   const std::vector<TfPoint>& pts = tf_.points();
   invSpan_.assign(pts.size(), 0.0f);
   for (size_t i = 1; i < pts.size(); ++i) invSpan_[i] = 1.0f / (pts[i].value - pts[i - 1].value);
+  constexpr int kBuckets = 1024;
+  bucketLo_ = pts.front().value;
+  const float span = pts.back().value - pts.front().value;
+  bucketScale_ = span > 0 ? float(kBuckets) / span : 0.0f;
+  bucket_.resize(kBuckets);
+  for (int k = 0; k < kBuckets; ++k)
+    bucket_[k] = static_cast<uint16_t>(::photic::upperBound(pts.data(), static_cast<int>(pts.size()),
+                                                            bucketLo_ + span * (float(k) / kBuckets)));
   const int n = size_;
   psi_.assign(static_cast<size_t>(n) * n, 0.0f);
   // Node n-1 is tauD = infinity on that axis, where Psi -> 0 (left at 0).
@@ -277,6 +273,19 @@ double PreIntegrator::psiExact(double a, double b) {
   return sum;
 }
 
+int PreIntegrator::upperBound(float s) const {
+  const TfPoint* p = tf_.points().data();
+  const int n = static_cast<int>(tf_.points().size());
+  if (!(s >= bucketLo_)) return s < bucketLo_ ? 0 : ::photic::upperBound(p, n, s);  // below, or NaN
+  const float f = (s - bucketLo_) * bucketScale_;
+  if (!(f < float(bucket_.size()))) return ::photic::upperBound(p, n, s);
+  int i = bucket_[static_cast<size_t>(f)];
+  // The bucket's start may round either way: step back, then forward, to the exact answer.
+  while (i > 0 && p[i - 1].value > s) --i;
+  while (i < n && p[i].value <= s) ++i;
+  return i;
+}
+
 template <bool kExact>
 glm::vec4 PreIntegrator::integrate(float sf, float sb, float length) const {
   using R = std::conditional_t<kExact, double, float>;
@@ -306,7 +315,7 @@ glm::vec4 PreIntegrator::integrate(float sf, float sb, float length) const {
   if (sf == sb) {  // constant scalar: Beer-Lambert
     V3 c;
     R tau;
-    evalAt<R>(p, inv, n, upperBound(p, n, sf), sf, c, tau);
+    evalAt<R>(p, inv, n, upperBound(sf), sf, c, tau);
     R alpha, zeta;
     transmittance(tau * len, alpha, zeta);
     return glm::vec4(V4(c * alpha, alpha));
@@ -314,8 +323,9 @@ glm::vec4 PreIntegrator::integrate(float sf, float sb, float length) const {
 
   const bool up = sf < sb;
   const float lo = up ? sf : sb, hi = up ? sb : sf;
-  const int i0 = upperBound(p, n, lo);  // points strictly inside (lo, hi): [i0, i1)
-  const int i1 = lowerBound(p, n, hi);
+  const int i0 = upperBound(lo);  // points strictly inside (lo, hi): [i0, i1)
+  int i1 = upperBound(hi);
+  if (i1 > 0 && p[i1 - 1].value == hi) --i1;  // the first point >= hi
   V3 cLo, cHi;
   R tLo, tHi;
   evalAt<R>(p, inv, n, i0, lo, cLo, tLo);

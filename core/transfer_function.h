@@ -82,6 +82,11 @@ class PreIntegrator {
   // gamma = tauD / (1 + tauD): gamma warped so that Psi ~ sqrt(1 - gamma) near gamma = 1 is
   // smooth in w; the last node (tauD = infinity) holds Psi = 0.
   std::vector<float> psi_;
+  // Control-point search in O(1): bucket k of kBuckets uniform buckets over [v0, v_last]
+  // holds the index of the first point above the bucket's start.
+  int upperBound(float s) const;
+  std::vector<uint16_t> bucket_;
+  float bucketLo_ = 0, bucketScale_ = 0;
 };
 
 // Brute-force quadrature of the same integral with n samples (midpoint rule on T and I),

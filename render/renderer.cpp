@@ -179,12 +179,17 @@ float Renderer::startDistance(const Ray& ray) const {
 template <bool kVolume, bool kIso, bool kLog>
 void Renderer::traceRay(const Ray& ray, float tStart, const RenderSettings& s, PixelOut& out, RenderStats& stats,
                         std::vector<TraceStep>* log) const {
-  const RayFrame frame(ray);
   const int isoCount = static_cast<int>(s.isosurfaces.size());
   EntryHit hit;
   ++stats.entryQueries;
-  if (!entry_.next(frame.o, frame.d, 0.0f, kBoundary, hit)) return;
+  if (!entry_.next(ray.origin, ray.direction, 0.0f, kBoundary, hit)) return;
   ++stats.raysInMesh;
+  // The walk's frame starts at the first entry point: coordinates relative to a nearby origin
+  // keep the projections, and so every crossing depth, accurate to float resolution of the
+  // mesh size rather than of the distance to the eye. All t below are measured from there.
+  const RayFrame frame(Ray{ray.origin + hit.t * ray.direction, ray.direction});
+  tStart -= hit.t;
+  hit.t = 0.0f;
 
   // The walk carries the entry face (a, b, c), in the order whose normal points out of the
   // current tet, so that each step loads and projects only the tet's fourth vertex.
@@ -200,6 +205,7 @@ void Renderer::traceRay(const Ray& ray, float tStart, const RenderSettings& s, P
     c = loadVertex(mesh_, scalar_, frame, q[fv[2]]);
     // Entering: the outward edges are negative; their negatives weigh the entry point.
     crossing(a, b, c, -side(a, b).value, -side(b, c).value, -side(c, a).value, w, tIn, sIn);
+    tIn = boundaryT(frame.o, frame.d, faceCode(tet, uint32_t(entryFace)), tIn);
   };
   enterFace();
   FacePoint pIn, pOut;
@@ -236,9 +242,12 @@ void Renderer::traceRay(const Ray& ray, float tStart, const RenderSettings& s, P
       else x = a, y = c, opposite = b, ex = ea, ey = ec;
     }
     const int exitFace = localIndex(q, opposite.id);
+    const uint32_t code = faceCode(tet, static_cast<uint32_t>(exitFace));
+    const uint32_t nb = mesh_.neighbors[code];
     float tOut, sOut;
     // Outward edges of (v, x, y): v->x is ex, x->y is the entry edge reversed, y->v is -ey.
     crossing(v, x, y, ex.value, side(x, y).value, -ey.value, w, tOut, sOut);
+    if (nb == kBoundary) tOut = boundaryT(frame.o, frame.d, code, tOut);
     tOut = std::max(tOut, tIn);
     if constexpr (kIso) pOut.set(v, x, y, w);
     if constexpr (kLog)
@@ -304,8 +313,6 @@ void Renderer::traceRay(const Ray& ray, float tStart, const RenderSettings& s, P
       }
     }
 
-    const uint32_t code = faceCode(tet, static_cast<uint32_t>(exitFace));
-    const uint32_t nb = mesh_.neighbors[code];
     if (nb == kBoundary) {
       // Left the mesh: Embree finds where the ray enters again (cavities, holes, seams).
       ++stats.entryQueries;
@@ -415,6 +422,22 @@ glm::vec4 Renderer::tracePixel(const Camera& camera, const RenderSettings& s, in
   return out.acc + (1.0f - out.acc.a) * glm::vec4(glm::vec3(bg) * bg.a, bg.a);
 }
 
+float Renderer::boundaryT(const glm::vec3& origin, const glm::vec3& direction, uint32_t code, float fallback) const {
+  // Where a chord starts or ends, its length is what the picture integrates: take t from the
+  // face's plane in double (the barycentric depth loses digits on grazing faces).
+  double t = facePlaneT(Ray{origin, direction}, code);
+  return std::isfinite(t) ? static_cast<float>(t) : fallback;
+}
+
+double Renderer::facePlaneT(const Ray& ray, uint32_t code) const {
+  // In double: Embree's float t is itself off by a few ulps on grazing faces.
+  const glm::uvec4& q = mesh_.tets[codeTet(code)];
+  const auto& fv = kFaceVertices[codeFace(code)];
+  glm::dvec3 a(mesh_.positions[q[fv[0]]]), b(mesh_.positions[q[fv[1]]]), c(mesh_.positions[q[fv[2]]]);
+  glm::dvec3 n = glm::cross(b - a, c - a);
+  return glm::dot(n, a - glm::dvec3(ray.origin)) / glm::dot(n, glm::dvec3(ray.direction));
+}
+
 Renderer::ChordCheck Renderer::checkChords(const Ray& ray) const {
   ChordCheck check;
   RenderSettings s;
@@ -431,8 +454,9 @@ Renderer::ChordCheck Renderer::checkChords(const Ray& ray) const {
   float tNear = 0.0f;
   uint32_t skip = kBoundary;
   while (entry_.next(ray.origin, ray.direction, tNear, skip, in)) {
-    if (!entry_.nextExit(ray.origin, ray.direction, in.t, in.faceCode, outHit)) break;
-    check.embreeLength += double(outHit.t) - double(in.t);
+    // Past the entry point: on a seam the exit-facing twin of the entry face lies at the same t.
+    if (!entry_.nextExit(ray.origin, ray.direction, in.t + 1e-6f, in.faceCode, outHit)) break;
+    check.embreeLength += facePlaneT(ray, outHit.faceCode) - facePlaneT(ray, in.faceCode);
     ++check.embreeChords;
     tNear = std::max(outHit.t - 1e-5f, in.t + 1e-7f);
     skip = outHit.faceCode;

@@ -98,7 +98,8 @@ class Renderer {
                        std::vector<TraceStep>& steps) const;
 
   // For the chord-length invariant: the ray's total in-mesh length by the walk, and the
-  // total length of its chords between Embree's entry and exit faces (unit-cube units).
+  // total length of its chords between the entry and exit faces Embree finds, each chord's
+  // ends computed in double on the faces' planes (unit-cube units).
   struct ChordCheck {
     double walkLength = 0, embreeLength = 0;
     int walkSegments = 0, embreeChords = 0;
@@ -117,6 +118,8 @@ class Renderer {
   void dispatch(const Ray& ray, float tStart, const RenderSettings& s, PixelOut& out, RenderStats& stats,
                 std::vector<TraceStep>* log) const;
   float startDistance(const Ray& ray) const;
+  double facePlaneT(const Ray& ray, uint32_t faceCode) const;
+  float boundaryT(const glm::vec3& origin, const glm::vec3& direction, uint32_t faceCode, float fallback) const;
 
   const TetMesh& mesh_;
   const FieldGradients& gradients_;
