@@ -64,9 +64,15 @@ inline void transmittance(double x, double& alpha, double& zeta) {
   zeta = std::exp(-x);
 }
 inline void transmittance(float x, float& alpha, float& zeta) {
+  if (x < 0.1f) {
+    // Thin pieces, the common case: alpha = 1 - exp(-x) by its series (no exp, no
+    // cancellation); the first dropped term is below x^6 / 720 < 2e-9.
+    alpha = x * (1.0f - x * (0.5f - x * (1.0f / 6.0f - x * (1.0f / 24.0f - x * (1.0f / 120.0f)))));
+    zeta = 1.0f - alpha;
+    return;
+  }
   zeta = std::exp(-x);
-  const float series = x * (1.0f - x * (0.5f - x * (1.0f / 6.0f - x * (1.0f / 24.0f))));
-  alpha = x < 0.03125f ? series : 1.0f - zeta;
+  alpha = 1.0f - zeta;
 }
 
 // 16-point Gauss-Legendre nodes and weights on [-1, 1], by Newton on P_16.
@@ -222,17 +228,6 @@ inline float lookupPsi(const float* psi, int n, float tauFD, float tauBD) {
   return p0 + fy * (p1 - p0);
 }
 
-// Thin pieces (the common case in a fine mesh): Psi from the Taylor series of exp(-phi) with
-// phi(u) = a u + c u^2, c = (b - a) / 2, integrated term by term to third order; the first
-// dropped term is below max(a, b)^4 / 120 < 1e-6 for max(a, b) < kThin.
-constexpr float kThin = 0.1f;
-inline float thinPsi(float a, float b) {
-  const float c = 0.5f * (b - a);
-  const float i1 = a * 0.5f + c * (1.0f / 3.0f);
-  const float i2 = a * a * (1.0f / 3.0f) + a * c * 0.5f + c * c * 0.2f;
-  const float i3 = a * a * a * 0.25f + a * a * c * 0.6f + a * c * c * 0.5f + c * c * c * (1.0f / 7.0f);
-  return 1.0f - i1 + 0.5f * i2 - i3 * (1.0f / 6.0f);
-}
 }  // namespace
 
 float PreIntegrator::psiTable(float tauFD, float tauBD) const { return lookupPsi(psi_.data(), size_, tauFD, tauBD); }
@@ -273,19 +268,6 @@ double PreIntegrator::psiExact(double a, double b) {
   return sum;
 }
 
-int PreIntegrator::upperBound(float s) const {
-  const TfPoint* p = tf_.points().data();
-  const int n = static_cast<int>(tf_.points().size());
-  if (!(s >= bucketLo_)) return s < bucketLo_ ? 0 : ::photic::upperBound(p, n, s);  // below, or NaN
-  const float f = (s - bucketLo_) * bucketScale_;
-  if (!(f < float(bucket_.size()))) return ::photic::upperBound(p, n, s);
-  int i = bucket_[static_cast<size_t>(f)];
-  // The bucket's start may round either way: step back, then forward, to the exact answer.
-  while (i > 0 && p[i - 1].value > s) --i;
-  while (i < n && p[i].value <= s) ++i;
-  return i;
-}
-
 template <bool kExact>
 glm::vec4 PreIntegrator::integrate(float sf, float sb, float length) const {
   using R = std::conditional_t<kExact, double, float>;
@@ -305,7 +287,7 @@ glm::vec4 PreIntegrator::integrate(float sf, float sb, float length) const {
     R alpha, zeta, psi;
     transmittance(x, alpha, zeta);
     if constexpr (kExact) psi = psiExact(a, b);
-    else psi = std::max(a, b) < kThin ? thinPsi(a, b) : lookupPsi(psi_.data(), size_, a, b);
+    else psi = std::max(a, b) < detail::kThinPiece ? detail::thinPsi(a, b) : lookupPsi(psi_.data(), size_, a, b);
     psi = std::min(std::max(psi, zeta), R(1));  // zeta <= Psi <= 1 holds exactly
     const V3 rgb = cf * (R(1) - psi) + cb * (psi - zeta);
     const R w = R(1) - acc.a;
@@ -367,7 +349,7 @@ glm::vec4 PreIntegrator::integrate(float sf, float sb, float length) const {
   return glm::vec4(acc);
 }
 
-glm::vec4 PreIntegrator::segment(float sf, float sb, float length) const {
+glm::vec4 PreIntegrator::segmentGeneral(float sf, float sb, float length) const {
   return integrate<false>(sf, sb, length);
 }
 

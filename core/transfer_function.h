@@ -7,6 +7,7 @@
 // opacity 1 - exp(-tau D), whatever the mesh resolution). The light of a segment is
 // I = int_0^D C(t) tau(t) T(t) dt with T(t) = exp(-int_0^t tau); alpha = 1 - T(D).
 // Results are premultiplied RGBA, composited front to back.
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -58,6 +59,8 @@ class PreIntegrator {
   // sb (sb < sf is a ray going down the scalar). length <= 0 gives 0. No allocation, no
   // exceptions: the per-cell call.
   glm::vec4 segment(float sf, float sb, float length) const;
+  // segment() for the pieces its inline fast path does not take.
+  glm::vec4 segmentGeneral(float sf, float sb, float length) const;
   // The same with Psi computed exactly for each piece (reference mode, slower).
   glm::vec4 segmentExact(float sf, float sb, float length) const;
 
@@ -84,10 +87,68 @@ class PreIntegrator {
   std::vector<float> psi_;
   // Control-point search in O(1): bucket k of kBuckets uniform buckets over [v0, v_last]
   // holds the index of the first point above the bucket's start.
+  // Index of the first control point above s.
   int upperBound(float s) const;
   std::vector<uint16_t> bucket_;
   float bucketLo_ = 0, bucketScale_ = 0;
 };
+
+namespace detail {
+// Thin pieces (the common case in a fine mesh): Psi from the Taylor series of exp(-phi) with
+// phi(u) = a u + c u^2, c = (b - a) / 2, integrated term by term to third order; the first
+// dropped term is below max(a, b)^4 / 120 < 1e-6 for max(a, b) < kThinPiece.
+constexpr float kThinPiece = 0.1f;
+inline float thinPsi(float a, float b) {
+  const float c = 0.5f * (b - a);
+  const float i1 = a * 0.5f + c * (1.0f / 3.0f);
+  const float i2 = a * a * (1.0f / 3.0f) + a * c * 0.5f + c * c * 0.2f;
+  const float i3 = a * a * a * 0.25f + a * a * c * 0.6f + a * c * c * 0.5f + c * c * c * (1.0f / 7.0f);
+  return 1.0f - i1 + 0.5f * i2 - i3 * (1.0f / 6.0f);
+}
+}  // namespace detail
+
+inline int PreIntegrator::upperBound(float s) const {
+  const std::vector<TfPoint>& pts = tf_.points();
+  const int n = static_cast<int>(pts.size());
+  int i;
+  if (!(s >= bucketLo_)) {
+    i = 0;  // below the first point (or NaN: the loop below settles it)
+  } else {
+    const float f = (s - bucketLo_) * bucketScale_;
+    i = f < float(bucket_.size()) ? bucket_[static_cast<size_t>(f)] : n;
+  }
+  // The bucket's start may round either way: step back, then forward, to the exact answer.
+  while (i > 0 && pts[size_t(i) - 1].value > s) --i;
+  while (i < n && pts[size_t(i)].value <= s) ++i;
+  return i;
+}
+
+// The fast path of the per-cell integrator, inline in the walk: a thin segment within one
+// piece of the transfer function (no control point between sf and sb) is integrated here with
+// the series above; everything else goes to segmentGeneral(). Both give the same integral.
+inline glm::vec4 PreIntegrator::segment(float sf, float sb, float length) const {
+  const int i = upperBound(sf);
+  const int n = static_cast<int>(tf_.points().size());
+  if (i > 0 && i < n && length > 0.0f && upperBound(sb) == i) {
+    const TfPoint& p0 = tf_.points()[size_t(i) - 1];
+    const TfPoint& p1 = tf_.points()[size_t(i)];
+    const float inv = invSpan_[size_t(i)];
+    const float uf = (sf - p0.value) * inv, ub = (sb - p0.value) * inv;
+    const float tauF = p0.attenuation + uf * (p1.attenuation - p0.attenuation);
+    const float tauB = p0.attenuation + ub * (p1.attenuation - p0.attenuation);
+    const float a = tauF * length, b = tauB * length;
+    if (a < detail::kThinPiece && b < detail::kThinPiece) {
+      const float x = 0.5f * (a + b);
+      const float alpha = x * (1.0f - x * (0.5f - x * (1.0f / 6.0f - x * (1.0f / 24.0f - x * (1.0f / 120.0f)))));
+      const float zeta = 1.0f - alpha;
+      const float psi = std::min(std::max(detail::thinPsi(a, b), zeta), 1.0f);
+      const glm::vec3 cf = p0.color + uf * (p1.color - p0.color);
+      const glm::vec3 cb = p0.color + ub * (p1.color - p0.color);
+      return glm::vec4(cf * (1.0f - psi) + cb * (psi - zeta), alpha);
+    }
+  }
+  return segmentGeneral(sf, sb, length);
+}
 
 // Brute-force quadrature of the same integral with n samples (midpoint rule on T and I),
 // for tests.

@@ -61,14 +61,16 @@ struct Edge {
   bool positive;  // the side, with ties broken by the global index order
 };
 
-// The side of edge (a -> b) the ray passes, computed identically by every tet that has the edge.
+// The side of edge (a -> b) the ray passes, computed identically by every tet that has the
+// edge: always from the lower global index to the higher, ties counted positive for that
+// order. Written with selects rather than branches: the order is random along a ray.
 inline Edge edgeSide(uint32_t ga, const glm::vec3& pa, uint32_t gb, const glm::vec3& pb) {
-  if (ga < gb) {
-    float e = pa.x * pb.y - pa.y * pb.x;
-    return {e, e >= 0.0f};
-  }
-  float e = pb.x * pa.y - pb.y * pa.x;
-  return {-e, !(e >= 0.0f)};
+  const bool ordered = ga < gb;
+  const glm::vec3& lo = ordered ? pa : pb;
+  const glm::vec3& hi = ordered ? pb : pa;
+  const float e = lo.x * hi.y - lo.y * hi.x;
+  const bool canonicalPositive = e >= 0.0f;
+  return {ordered ? e : -e, ordered == canonicalPositive};
 }
 
 // A vertex in the ray frame: global id, projection (x, y, depth z) and scalar.
@@ -224,23 +226,26 @@ void Renderer::traceRay(const Ray& ray, float tStart, const RenderSettings& s, P
     const RayVertex v = loadVertex(mesh_, scalar_, frame, q[entryFace]);
     // The exit face is one of (v,b,a), (v,c,b), (v,a,c): the faces opposite c, a, b.
     const Edge ea = side(v, a), eb = side(v, b), ec = side(v, c);
-    RayVertex x, y, opposite;  // exit face (v, x, y), outward; opposite: its missing entry vertex
-    Edge ex, ey;
-    if (eb.positive && !ea.positive) {
-      x = b, y = a, opposite = c, ex = eb, ey = ea;
-    } else if (ec.positive && !eb.positive) {
-      x = c, y = b, opposite = a, ex = ec, ey = eb;
-    } else if (ea.positive && !ec.positive) {
-      x = a, y = c, opposite = b, ex = ea, ey = ec;
-    } else {
+    // Exit face (v, x, y), outward, and `opposite`, the entry vertex it lacks, chosen by the
+    // three signs through a table (the signs are random along a ray: no branches).
+    //   case 0: (v, b, a), opposite c, when v->b positive and v->a not;
+    //   case 1: (v, c, b), opposite a, when v->c positive and v->b not;
+    //   case 2: (v, a, c), opposite b, when v->a positive and v->c not.
+    static constexpr int8_t kCase[8] = {-1, 2, 0, 2, 1, 1, 0, -1};
+    int which = kCase[int(ea.positive) | int(eb.positive) << 1 | int(ec.positive) << 2];
+    if (which < 0) {
       // All three on one side: a ray exactly through a vertex or along an edge, where the
       // tie rule cannot decide. Take the face the ray passes most inside of.
       ++stats.ambiguousExits;
       float sb = std::min(eb.value, -ea.value), sc = std::min(ec.value, -eb.value), sa = std::min(ea.value, -ec.value);
-      if (sb >= sc && sb >= sa) x = b, y = a, opposite = c, ex = eb, ey = ea;
-      else if (sc >= sa) x = c, y = b, opposite = a, ex = ec, ey = eb;
-      else x = a, y = c, opposite = b, ex = ea, ey = ec;
+      which = (sb >= sc && sb >= sa) ? 0 : (sc >= sa ? 1 : 2);
     }
+    const RayVertex* ring[3] = {&a, &b, &c};
+    const Edge edges[3] = {ea, eb, ec};
+    // case k uses x = ring[k+1], y = ring[k], opposite = ring[k+2] (indices mod 3).
+    const int ix = which == 2 ? 0 : which + 1, iy = which, io = which == 0 ? 2 : which - 1;
+    const RayVertex x = *ring[ix], y = *ring[iy], opposite = *ring[io];
+    const Edge ex = edges[ix], ey = edges[iy];
     const int exitFace = localIndex(q, opposite.id);
     const uint32_t code = faceCode(tet, static_cast<uint32_t>(exitFace));
     const uint32_t nb = mesh_.neighbors[code];
@@ -316,7 +321,7 @@ void Renderer::traceRay(const Ray& ray, float tStart, const RenderSettings& s, P
     if (nb == kBoundary) {
       // Left the mesh: Embree finds where the ray enters again (cavities, holes, seams).
       ++stats.entryQueries;
-      float tNear = std::max(tOut - 1e-5f, chordStart + 1e-7f);
+      float tNear = std::max({tOut - 1e-5f, chordStart + 1e-7f, 0.0f});
       if (!entry_.next(frame.o, frame.d, tNear, code, hit)) return;
       ++stats.reentries;
       tet = codeTet(hit.faceCode);
