@@ -7,7 +7,7 @@ Run it through bench/run_vtk_compare.sh (installs what is missing, starts xvfb-r
 Debian's VTK bindings, so /usr/bin/python3, not the pyenv python3 on the PATH.
 
   compare_vtk.py [--size N | WxH] [--runs R] [--mappers raycast,zsweep,pt]
-                 [--scenes torus64,oxygen_post,torso] [--photic PATH] [--out DIR]
+                 [--scenes torus64,oxygen_post,torso,torus64_dense|all] [--photic PATH] [--out DIR]
 
 Sub-commands (used by the above, or by hand):
   compare_vtk.py gen-torus N OUT.off        64^3 torus grid, the field of photic's mesh.grid
@@ -49,12 +49,15 @@ MAPPER_NAMES = {
 }
 
 # name -> scene file (in bench/), where its mesh comes from, the .vtu both renderers read.
+# DEFAULT_SCENES run unless --scenes says otherwise; "all" adds torus64_dense (tau x 10).
 SCENES = {
     "torus64": {"scene": "torus64_vtk.json", "source": ("torus", 64), "vtu": "torus64.vtu"},
+    "torus64_dense": {"scene": "torus64_dense_vtk.json", "source": ("torus", 64), "vtu": "torus64.vtu"},
     "oxygen_post": {"scene": "oxygen_post_vtk.json", "source": ("file", "oxygen_post/post.off"),
                     "vtu": "oxygen_post.vtu"},
     "torso": {"scene": "torso_vtk.json", "source": ("file", "torso/torso_laplace.off"), "vtu": "torso.vtu"},
 }
+DEFAULT_SCENES = "torus64,oxygen_post,torso"
 
 
 # ----------------------------------------------------------------------------- scene files
@@ -435,7 +438,8 @@ def main():
     p.add_argument("--size", default="1024", help="N or WxH (default 1024)")
     p.add_argument("--runs", type=int, default=3, help="timed frames per renderer (median; default 3)")
     p.add_argument("--mappers", default="raycast,zsweep,pt", help="subset of raycast,zsweep,pt")
-    p.add_argument("--scenes", default="torus64", help="subset of " + ",".join(SCENES) + ", or all")
+    p.add_argument("--scenes", default=DEFAULT_SCENES,
+                   help=f"comma-separated subset of {', '.join(SCENES)}, or all (default {DEFAULT_SCENES})")
     p.add_argument("--photic", default=os.path.join(REPO, "build", "cli", "photic"))
     p.add_argument("--out", default=os.path.join(HERE, "out"))
     p.add_argument("--timeout", type=float, default=1800, help="seconds per VTK mapper run")

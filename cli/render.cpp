@@ -83,11 +83,25 @@ void runRender(const RenderArgs& args) {
     return;
   }
 
-  const bool progress = !args.quiet && ::isatty(STDERR_FILENO);
-  if (progress) std::fprintf(stderr, "rendering %dx%d ...\r", camera.width(), camera.height());
+  // A progress bar on a terminal, for renders longer than a second.
+  const bool showProgress = !args.quiet && ::isatty(STDERR_FILENO);
+  Timer renderTimer;
+  double lastShown = 0;
+  bool shown = false;
+  Renderer::Progress progress = [&](int done, int total) {
+    const double t = renderTimer.seconds();
+    if (t < 1.0 || (t - lastShown < 0.1 && done < total)) return;
+    lastShown = t;
+    shown = true;
+    const double f = double(done) / total;
+    const int width = 30, filled = static_cast<int>(f * width);
+    std::fprintf(stderr, "\rrendering [%.*s%*s] %3.0f%%  ETA %.1f s ", filled, "##############################",
+                 width - filled, "", 100.0 * f, f > 0 ? t * (1.0 - f) / f : 0.0);
+    std::fflush(stderr);
+  };
   RenderStats stats;
-  Frame frame = renderer.render(camera, settings, stats);
-  if (progress) std::fprintf(stderr, "%40s\r", "");
+  Frame frame = renderer.render(camera, settings, stats, showProgress ? progress : Renderer::Progress());
+  if (shown) std::fprintf(stderr, "\r%60s\r", "");
   stage.reset();
   ImageMetadata meta;
   meta.sceneJson = sceneToJson(scene);

@@ -1,6 +1,7 @@
 #include "render/renderer.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 
 #include <tbb/blocked_range.h>
@@ -264,13 +265,13 @@ void Renderer::traceRay(const Ray& ray, float tStart, const RenderSettings& s, P
     } else {
       ++stats.cellSteps;
       // Clip the segment to start at the eye.
-      float a = tIn, sa = sIn, fa = 0.0f;
-      if (a < tStart) {
+      float ta = tIn, sa = sIn, fa = 0.0f;  // where the part still to integrate starts
+      if (ta < tStart) {
         fa = (tStart - tIn) / (tOut - tIn);
         sa = sIn + fa * (sOut - sIn);
-        a = tStart;
+        ta = tStart;
       }
-      out.walkLength += double(tOut) - double(a);
+      out.walkLength += double(tOut) - double(ta);
       ++out.segments;
       if constexpr (kIso) {
         // Isosurface crossings in this segment, in ray order; (s >= value) decides the side,
@@ -284,18 +285,18 @@ void Renderer::traceRay(const Ray& ray, float tStart, const RenderSettings& s, P
           f = std::clamp(f, fa, 1.0f);
           float tHit = tIn + f * segLen;
           if constexpr (kVolume) {
-            composite(out.acc, s.integrator == Integrator::Table ? pre_.segment(sa, iso.value, tHit - a)
-                                                                 : pre_.segmentExact(sa, iso.value, tHit - a));
+            composite(out.acc, s.integrator == Integrator::Table ? pre_.segment(sa, iso.value, tHit - ta)
+                                                                 : pre_.segmentExact(sa, iso.value, tHit - ta));
           }
           glm::vec3 grad(0.0f);
-          for (int c = 0; c < 3; ++c) {
-            grad += (1.0f - f) * pIn.w[c] * gradients_.vertexGradient[pIn.g[c]];
-            grad += f * pOut.w[c] * gradients_.vertexGradient[pOut.g[c]];
+          for (int k2 = 0; k2 < 3; ++k2) {
+            grad += (1.0f - f) * pIn.w[k2] * gradients_.vertexGradient[pIn.g[k2]];
+            grad += f * pOut.w[k2] * gradients_.vertexGradient[pOut.g[k2]];
           }
           float gl = glm::length(grad);
           glm::vec3 n = gl > 0 ? grad / gl : -frame.d;
-          glm::vec3 x = frame.o + tHit * frame.d;
-          glm::vec3 rgb = shade(s, iso, n, x, frame.d);
+          glm::vec3 hitPoint = frame.o + tHit * frame.d;
+          glm::vec3 rgb = shade(s, iso, n, hitPoint, frame.d);
           composite(out.acc, glm::vec4(rgb * iso.opacity, iso.opacity));
           ++stats.isoHits;
           if (out.iso < 0) {
@@ -303,14 +304,14 @@ void Renderer::traceRay(const Ray& ray, float tStart, const RenderSettings& s, P
             out.depth = tHit - tStart;
             out.normal = glm::dot(n, frame.d) > 0 ? -n : n;
           }
-          a = tHit;
+          ta = tHit;
           sa = iso.value;
         }
       }
       if constexpr (kVolume) {
         if (out.acc.a < s.earlyTermination)
-          composite(out.acc, s.integrator == Integrator::Table ? pre_.segment(sa, sOut, tOut - a)
-                                                               : pre_.segmentExact(sa, sOut, tOut - a));
+          composite(out.acc, s.integrator == Integrator::Table ? pre_.segment(sa, sOut, tOut - ta)
+                                                               : pre_.segmentExact(sa, sOut, tOut - ta));
       }
       if (out.acc.a >= s.earlyTermination) {
         ++stats.earlyTerminated;
@@ -361,7 +362,8 @@ void Renderer::dispatch(const Ray& ray, float tStart, const RenderSettings& s, P
   }
 }
 
-Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStats& stats) const {
+Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStats& stats,
+                       const Progress& progress) const {
   if (static_cast<int>(s.isosurfaces.size()) > kMaxIsosurfaces)
     throw InputError("at most " + std::to_string(kMaxIsosurfaces) + " isosurfaces per scene");
   Timer timer;
@@ -378,7 +380,10 @@ Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStat
   const int tilesX = (W + tile - 1) / tile, tilesY = (H + tile - 1) / tile;
   std::vector<RenderStats> tileStats(size_t(tilesX) * tilesY);
   const glm::vec4 bg = s.background;
-  tbb::parallel_for(tbb::blocked_range<int>(0, tilesX * tilesY, 1), [&](const tbb::blocked_range<int>& r) {
+  const int totalTiles = tilesX * tilesY;
+  std::atomic<int> tilesDone{0};
+  std::atomic_flag reporting = ATOMIC_FLAG_INIT;
+  tbb::parallel_for(tbb::blocked_range<int>(0, totalTiles, 1), [&](const tbb::blocked_range<int>& r) {
     for (int ti = r.begin(); ti != r.end(); ++ti) {
       RenderStats& st = tileStats[size_t(ti)];
       const int x0 = (ti % tilesX) * tile, y0 = (ti / tilesX) * tile;
@@ -408,6 +413,11 @@ Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStat
             frame.isoId[i] = out.iso;
           }
         }
+      const int done = tilesDone.fetch_add(1, std::memory_order_relaxed) + 1;
+      if (progress && !reporting.test_and_set(std::memory_order_acquire)) {
+        progress(done, totalTiles);
+        reporting.clear(std::memory_order_release);
+      }
     }
   });
   for (const RenderStats& t : tileStats) stats.add(t);

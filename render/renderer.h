@@ -11,6 +11,7 @@
 // agree bit for bit on which face the ray leaves through: no cracks, no double visits.
 // render/CMakeLists.txt builds this file without floating-point contraction.
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -92,7 +93,11 @@ class Renderer {
   // Keeps references: mesh, gradients and the pre-integrator must outlive the renderer.
   Renderer(const TetMesh& mesh, const FieldGradients& gradients, int field, const PreIntegrator& preintegrator);
 
-  Frame render(const Camera& camera, const RenderSettings& settings, RenderStats& stats) const;
+  // progress, when given, is called now and then with (tiles done, tiles in all), from one
+  // worker thread at a time.
+  using Progress = std::function<void(int done, int total)>;
+  Frame render(const Camera& camera, const RenderSettings& settings, RenderStats& stats,
+               const Progress& progress = nullptr) const;
   // The colour of one pixel, and every cell its ray crosses.
   glm::vec4 tracePixel(const Camera& camera, const RenderSettings& settings, int x, int y,
                        std::vector<TraceStep>& steps) const;
