@@ -457,7 +457,12 @@ def main():
     os.makedirs(meshdir, exist_ok=True)
     photic = os.path.abspath(a.photic)
     version = run([photic, "--version"]).stdout.strip()
-    results = {"photic": version, "size": size, "runs": a.runs, "nproc": os.cpu_count(),
+    try:
+        commit = run(["git", "-C", REPO, "describe", "--always", "--dirty"]).stdout.strip()
+    except (RuntimeError, OSError):
+        commit = None
+    results = {"photic": version, "photic_binary": photic, "repo_commit": commit, "size": size,
+               "runs": a.runs, "nproc": os.cpu_count(),
                "started": time.strftime("%Y-%m-%dT%H:%M:%S"), "scenes": []}
 
     for name in scenes:
@@ -521,7 +526,8 @@ def main():
 
 
 def print_table(results, mappers):
-    print(f"\nphotic {results['photic']} vs VTK, {results['size']}, median of {results['runs']} re-renders "
+    vtkv = next((r["vtk"] for e in results["scenes"] for r in e["vtk"].values() if "vtk" in r), "?")
+    print(f"\n{results['photic']} vs VTK {vtkv}, {results['size']}, median of {results['runs']} re-renders "
           f"(photic: median of {2 * results['runs']} processes, before and after VTK), {results['nproc']} cores")
     head = ["scene", "tets", "size", "photic render", "photic load", "photic wall"]
     for m in mappers:

@@ -348,7 +348,7 @@ MemoryFootprint renderFootprint(const TetMesh& mesh) {
   const uint64_t m = mesh.tetCount(), n = mesh.vertexCount();
   MemoryFootprint f;
   f.totalBytes = m * (sizeof(glm::uvec4) + 4 * sizeof(uint32_t) + sizeof(glm::mat3) + sizeof(float) + sizeof(glm::vec3)) +
-                 n * (sizeof(glm::vec3) + sizeof(float) + sizeof(glm::vec3)) +
+                 n * (sizeof(glm::vec3) + sizeof(float) + sizeof(glm::vec3) + sizeof(glm::vec4)) +
                  mesh.boundaryFaces.size() * (sizeof(uint32_t) + 3 * sizeof(uint32_t));
   f.bytesPerTet = m ? double(f.totalBytes) / double(m) : 0.0;
   return f;

@@ -124,8 +124,10 @@ struct FieldGradients {
 FieldGradients computeGradients(const TetMesh& mesh, int field);
 
 // Bytes per tet of what the renderer keeps resident for one field: tets, neighbours,
-// barycentric matrices, insphere radii and tet gradients per tet; positions, the field's
-// values and vertex gradients per vertex, shared out over the tets.
+// barycentric matrices, insphere radii and tet gradients per tet (84); positions, the
+// field's values, vertex gradients and the walk's (position, value) copy per vertex (44);
+// boundary face codes and Embree's index buffer (16 per boundary face); shared out over the
+// tets. Embree's own BVH is not included (render --stats reports the entry scene).
 struct MemoryFootprint {
   uint64_t totalBytes = 0;
   double bytesPerTet = 0;

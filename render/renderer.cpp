@@ -81,9 +81,9 @@ struct RayVertex {
   float s;
 };
 
-inline RayVertex loadVertex(const TetMesh& mesh, const std::vector<float>& scalar, const RayFrame& frame,
-                            uint32_t id) {
-  return RayVertex{id, frame.project(mesh.positions[id]), scalar[id]};
+inline RayVertex loadVertex(const glm::vec4* vertices, const RayFrame& frame, uint32_t id) {
+  const glm::vec4 p = vertices[id];
+  return RayVertex{id, frame.project(glm::vec3(p)), p.w};
 }
 
 inline Edge side(const RayVertex& a, const RayVertex& b) { return edgeSide(a.id, a.p, b.id, b.p); }
@@ -156,6 +156,9 @@ Renderer::Renderer(const TetMesh& mesh, const FieldGradients& gradients, int fie
       scalar_(mesh.fields.at(static_cast<size_t>(field)).values),
       pre_(preintegrator),
       entry_(mesh) {
+  // Position and value side by side: one cache line per vertex the walk visits.
+  vertices_.resize(mesh.vertexCount());
+  for (size_t v = 0; v < vertices_.size(); ++v) vertices_[v] = glm::vec4(mesh.positions[v], scalar_[v]);
   boundsLo_ = glm::vec3(INFINITY);
   boundsHi_ = glm::vec3(-INFINITY);
   for (const glm::vec3& p : mesh.positions) {
@@ -203,9 +206,9 @@ void Renderer::traceRay(const Ray& ray, float tStart, const RenderSettings& s, P
   auto enterFace = [&]() {
     const glm::uvec4 q = mesh_.tets[tet];
     const auto& fv = kFaceVertices[entryFace];
-    a = loadVertex(mesh_, scalar_, frame, q[fv[0]]);
-    b = loadVertex(mesh_, scalar_, frame, q[fv[1]]);
-    c = loadVertex(mesh_, scalar_, frame, q[fv[2]]);
+    a = loadVertex(vertices_.data(), frame, q[fv[0]]);
+    b = loadVertex(vertices_.data(), frame, q[fv[1]]);
+    c = loadVertex(vertices_.data(), frame, q[fv[2]]);
     // Entering: the outward edges are negative; their negatives weigh the entry point.
     crossing(a, b, c, -side(a, b).value, -side(b, c).value, -side(c, a).value, w, tIn, sIn);
     tIn = boundaryT(frame.o, frame.d, faceCode(tet, uint32_t(entryFace)), tIn);
@@ -224,7 +227,7 @@ void Renderer::traceRay(const Ray& ray, float tStart, const RenderSettings& s, P
       return;
     }
     const glm::uvec4 q = mesh_.tets[tet];
-    const RayVertex v = loadVertex(mesh_, scalar_, frame, q[entryFace]);
+    const RayVertex v = loadVertex(vertices_.data(), frame, q[entryFace]);
     // The exit face is one of (v,b,a), (v,c,b), (v,a,c): the faces opposite c, a, b.
     const Edge ea = side(v, a), eb = side(v, b), ec = side(v, c);
     // Exit face (v, x, y), outward, and `opposite`, the entry vertex it lacks, chosen by the

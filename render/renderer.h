@@ -129,6 +129,7 @@ class Renderer {
   const TetMesh& mesh_;
   const FieldGradients& gradients_;
   const std::vector<float>& scalar_;
+  std::vector<glm::vec4> vertices_;  // (position, scalar) per vertex, 16 bytes
   const PreIntegrator& pre_;
   EntryScene entry_;
   glm::vec3 boundsLo_, boundsHi_;
