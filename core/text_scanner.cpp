@@ -51,6 +51,23 @@ void TextScanner::skipSpace() {
   }
 }
 
+bool TextScanner::moreOnLine() const {
+  for (size_t p = pos_; p < data_.size(); ++p) {
+    char c = data_[p];
+    if (c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v') continue;
+    return c != '\n' && !(comment_ != '\0' && c == comment_);
+  }
+  return false;
+}
+
+bool equalsNoCase(std::string_view a, std::string_view b) {
+  if (a.size() != b.size()) return false;
+  for (size_t i = 0; i < a.size(); ++i)
+    if (std::tolower(static_cast<unsigned char>(a[i])) != std::tolower(static_cast<unsigned char>(b[i])))
+      return false;
+  return true;
+}
+
 bool TextScanner::atEnd() {
   skipSpace();
   return pos_ >= data_.size();
@@ -114,10 +131,7 @@ uint64_t TextScanner::count(const char* what, uint64_t maxValue) {
 
 void TextScanner::expectWord(std::string_view word) {
   std::string_view t = token(std::string(word).c_str());
-  bool same = t.size() == word.size();
-  for (size_t i = 0; same && i < t.size(); ++i)
-    same = std::tolower(static_cast<unsigned char>(t[i])) == std::tolower(static_cast<unsigned char>(word[i]));
-  if (!same) fail("expected '" + std::string(word) + "', found " + quoteToken(t));
+  if (!equalsNoCase(t, word)) fail("expected '" + std::string(word) + "', found " + quoteToken(t));
 }
 
 std::string_view TextScanner::restOfLine() {

@@ -33,6 +33,9 @@ class TextScanner {
   void skipLine();
   // Skips whitespace (and comments), stopping at the next token.
   void skipSpace();
+  // True when another token follows on the current line (blanks, '\r' and a comment do not
+  // count). Looks ahead without moving the scanner.
+  bool moreOnLine() const;
 
   // Line of the last token returned (1-based); offset of the read position.
   uint64_t line() const { return tokenLine_; }
@@ -58,6 +61,9 @@ class TextScanner {
   uint64_t line_ = 1;
   uint64_t tokenLine_ = 1;
 };
+
+// ASCII case-insensitive equality.
+bool equalsNoCase(std::string_view a, std::string_view b);
 
 // Shows a token in an error message, shortened and with control bytes escaped.
 std::string quoteToken(std::string_view token);

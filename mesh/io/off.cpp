@@ -20,25 +20,7 @@ namespace photic {
 
 namespace {
 
-// True when another token follows on the current line (spaces, '\r' and a '#' comment do
-// not count). Looks ahead without moving the scanner, so it costs a few bytes per call.
-bool moreOnLine(const TextScanner& s) {
-  std::string_view d = s.data();
-  for (size_t p = s.offset(); p < d.size(); ++p) {
-    char c = d[p];
-    if (c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v') continue;
-    return c != '\n' && c != '#';
-  }
-  return false;
-}
 
-bool equalsNoCase(std::string_view a, std::string_view b) {
-  if (a.size() != b.size()) return false;
-  for (size_t i = 0; i < a.size(); ++i)
-    if (std::tolower(static_cast<unsigned char>(a[i])) != std::tolower(static_cast<unsigned char>(b[i])))
-      return false;
-  return true;
-}
 
 [[noreturn]] void failTruncated(const TextScanner& s, const std::string& what) {
   s.fail(what + ", found end of file (truncated file or wrong counts in the header)");
@@ -68,10 +50,10 @@ RawMesh readOff(const std::string& path) {
   if (s.atEnd()) s.fail("expected the header 'nverts ntets', found end of file (empty file)");
   uint64_t nverts = s.count("the vertex count (header 'nverts ntets')", kMaxCount);
   uint64_t headerLine = s.line();
-  if (!moreOnLine(s))
+  if (!s.moreOnLine())
     s.fail("expected the tet count after the vertex count (header 'nverts ntets' on one line)");
   uint64_t ntets = s.count("the tet count (header 'nverts ntets')", kMaxCount);
-  if (moreOnLine(s)) {
+  if (s.moreOnLine()) {
     std::string_view extra = s.tryToken();
     s.fail("expected only 'nverts ntets' on the header line, found also " + quoteToken(extra) +
            (extra.find_first_not_of("0123456789") == std::string_view::npos
@@ -101,7 +83,7 @@ RawMesh readOff(const std::string& path) {
     uint64_t line = s.line();
     mesh.vertexLocation[v] = line;
     for (int c = 1; c < 3; ++c) {
-      if (!moreOnLine(s)) {
+      if (!s.moreOnLine()) {
         if (s.atEnd())
           failTruncated(
               s, "vertex " + std::to_string(v) + ": expected the " + (c == 1 ? "y" : "z") + " coordinate");
@@ -112,7 +94,7 @@ RawMesh readOff(const std::string& path) {
     }
     if (v == 0) {
       firstLine = line;
-      while (moreOnLine(s)) firstExtra.push_back(s.number("vertex scalar"));
+      while (s.moreOnLine()) firstExtra.push_back(s.number("vertex scalar"));
       columns = 3 + firstExtra.size();
       size_t nf = firstExtra.size();
       // Every further vertex line holds `columns` numbers of at least 2 bytes each.
@@ -126,7 +108,7 @@ RawMesh readOff(const std::string& path) {
       continue;
     }
     for (size_t f = 0; f < mesh.fields.size(); ++f) {
-      if (!moreOnLine(s)) {
+      if (!s.moreOnLine()) {
         if (s.atEnd())
           failTruncated(s, "vertex " + std::to_string(v) + ": expected scalar " + std::to_string(f));
         s.failAt(line, "vertex " + std::to_string(v) + " has " + std::to_string(3 + f) +
@@ -135,7 +117,7 @@ RawMesh readOff(const std::string& path) {
       }
       mesh.fields[f].values[v] = s.number("vertex scalar");
     }
-    if (moreOnLine(s))
+    if (s.moreOnLine())
       s.failAt(line, "vertex " + std::to_string(v) + " has more than " + std::to_string(columns) +
                          " values; every vertex line must have as many as the first (line " +
                          std::to_string(firstLine) + ")");
@@ -150,7 +132,7 @@ RawMesh readOff(const std::string& path) {
       s.fail("expected tet " + std::to_string(t) + " of " + std::to_string(ntets) +
              ", found end of file (truncated file or wrong counts in the header)");
     for (int c = 0; c < 4; ++c) {
-      if (c > 0 && !moreOnLine(s)) {
+      if (c > 0 && !s.moreOnLine()) {
         if (s.atEnd()) failTruncated(s, "tet " + std::to_string(t) + ": expected 4 vertex indices");
         s.fail("tet " + std::to_string(t) + " has " + std::to_string(c) + " vertex indices, expected 4");
       }
@@ -161,7 +143,7 @@ RawMesh readOff(const std::string& path) {
                " out of range (the file has " + std::to_string(nverts) + " vertices, indices are 0-based)");
       q[c] = static_cast<uint32_t>(index);
     }
-    if (moreOnLine(s)) {
+    if (s.moreOnLine()) {
       std::string_view extra = s.tryToken();
       s.fail("tet " + std::to_string(t) + " has more than 4 vertex indices (found " + quoteToken(extra) +
              "); expected 'a b c d'");

@@ -35,17 +35,6 @@ namespace fs = std::filesystem;
 
 constexpr uint64_t kMaxVertices = std::numeric_limits<uint32_t>::max() - 1;
 
-// True when another token follows on the current line (blanks, '\r' and a '#' comment do
-// not count). Looks ahead without moving the scanner.
-bool moreOnLine(const TextScanner& s) {
-  std::string_view d = s.data();
-  for (size_t p = s.offset(); p < d.size(); ++p) {
-    char c = d[p];
-    if (c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v') continue;
-    return c != '\n' && c != '#';
-  }
-  return false;
-}
 
 std::string lowerExtension(const std::string& path) {
   std::string ext = fs::path(path).extension().string();
@@ -70,7 +59,7 @@ std::string stemOf(const std::string& path) {
 
 // An optional non-negative integer on the header line, or fallback when the line ends.
 uint64_t optionalCount(TextScanner& s, const char* what, uint64_t maxValue, uint64_t fallback) {
-  if (!moreOnLine(s)) return fallback;
+  if (!s.moreOnLine()) return fallback;
   return s.count(what, maxValue);
 }
 
@@ -91,7 +80,7 @@ NodeFile readNodeFile(const std::string& path) {
   uint64_t dim = optionalCount(s, "dimension", 1000, 3);
   uint64_t nattr = optionalCount(s, "number of attributes", s.remaining(), 0);
   uint64_t markers = optionalCount(s, "number of boundary markers", 1000, 0);
-  if (moreOnLine(s)) {
+  if (s.moreOnLine()) {
     s.token("end of line");
     s.failAt(headerLine, "too many values on the header line (expected '<#points> <dimension> <#attributes> "
                          "<#boundary markers>')");
@@ -133,7 +122,7 @@ NodeFile readNodeFile(const std::string& path) {
              std::to_string(idx) + " (points must be numbered consecutively)");
     }
     auto value = [&](const char* what) {
-      if (!moreOnLine(s))
+      if (!s.moreOnLine())
         s.failAt(line, "point " + std::to_string(idx) + ": too few values (expected " + std::to_string(perLine) +
                            ": " + describe() + ")");
       return s.number(what);
@@ -141,7 +130,7 @@ NodeFile readNodeFile(const std::string& path) {
     for (int c = 0; c < 3; ++c) out.positions[3 * i + c] = value(c == 0 ? "x" : c == 1 ? "y" : "z");
     for (uint64_t a = 0; a < nattr; ++a) out.fields[a].values[i] = value("point attribute");
     if (markers) {
-      if (!moreOnLine(s))
+      if (!s.moreOnLine())
         s.failAt(line, "point " + std::to_string(idx) + ": too few values (expected " + std::to_string(perLine) +
                            ": " + describe() + ")");
       s.integer("boundary marker");
@@ -167,7 +156,7 @@ void readEleFile(const std::string& path, const std::string& nodePath, const Nod
   const uint64_t headerLine = s.line();
   uint64_t perTet = optionalCount(s, "nodes per tetrahedron", 1000, 4);
   uint64_t nattr = optionalCount(s, "number of region attributes", s.remaining(), 0);
-  if (moreOnLine(s)) {
+  if (s.moreOnLine()) {
     s.token("end of line");
     s.failAt(headerLine, "too many values on the header line (expected '<#tetrahedra> <nodes per tet> "
                          "<#attributes>')");
@@ -209,7 +198,7 @@ void readEleFile(const std::string& path, const std::string& nodePath, const Nod
                          ": " + describe() + ")");
     };
     for (uint64_t k = 0; k < perTet; ++k) {
-      if (!moreOnLine(s)) tooFew();
+      if (!s.moreOnLine()) tooFew();
       int64_t v = s.integer("vertex index");
       if (v < base || v - base >= nv)
         s.fail("tetrahedron " + std::to_string(idx) + ": vertex index " + std::to_string(v) +
@@ -218,7 +207,7 @@ void readEleFile(const std::string& path, const std::string& nodePath, const Nod
       if (k < 4) mesh.tets[4 * t + k] = static_cast<uint32_t>(v - base);
     }
     for (uint64_t a = 0; a < nattr; ++a) {
-      if (!moreOnLine(s)) tooFew();
+      if (!s.moreOnLine()) tooFew();
       s.number("region attribute");
     }
     mesh.tetLocation[t] = line;
@@ -253,12 +242,12 @@ std::vector<double> readPts(const std::string& path) {
     if (positions.size() / 3 >= kMaxVertices) s.fail("more than " + std::to_string(kMaxVertices) + " points");
     double x = s.number("x");
     const uint64_t line = s.line();
-    if (!moreOnLine(s)) s.failAt(line, "expected 3 coordinates (x y z) on this line, found 1");
+    if (!s.moreOnLine()) s.failAt(line, "expected 3 coordinates (x y z) on this line, found 1");
     double y = s.number("y");
-    if (!moreOnLine(s)) s.failAt(line, "expected 3 coordinates (x y z) on this line, found 2");
+    if (!s.moreOnLine()) s.failAt(line, "expected 3 coordinates (x y z) on this line, found 2");
     double z = s.number("z");
     positions.insert(positions.end(), {x, y, z});
-    if (moreOnLine(s)) {
+    if (s.moreOnLine()) {
       s.token("end of line");
       s.failAt(line, "too many values on this line (expected 3 coordinates: x y z)");
     }
@@ -290,7 +279,7 @@ RawMesh readPtsTet(const std::string& path) {
     const uint64_t line = s.line();
     for (int k = 0; k < 4; ++k) {
       if (k > 0) {
-        if (!moreOnLine(s))
+        if (!s.moreOnLine())
           s.failAt(line, "expected 4 vertex indices on this line, found " + std::to_string(k));
         v = s.integer("vertex index");
       }
@@ -303,7 +292,7 @@ RawMesh readPtsTet(const std::string& path) {
       maxIndex = std::max(maxIndex, u);
       mesh.tets.push_back(u);
     }
-    if (moreOnLine(s)) {
+    if (s.moreOnLine()) {
       s.token("end of line");
       s.failAt(line, "too many values on this line (expected 4 vertex indices)");
     }

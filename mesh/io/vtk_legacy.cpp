@@ -33,13 +33,6 @@ struct ValueType {
   int bytes() const { return kind == Kind::Number ? vtkValueBytes(number) : 0; }
 };
 
-bool equalsNoCase(std::string_view a, std::string_view b) {
-  if (a.size() != b.size()) return false;
-  for (size_t i = 0; i < a.size(); ++i)
-    if (std::tolower(static_cast<unsigned char>(a[i])) != std::tolower(static_cast<unsigned char>(b[i])))
-      return false;
-  return true;
-}
 
 std::optional<ValueType> parseValueType(std::string_view word) {
   struct Entry {
