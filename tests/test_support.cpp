@@ -1,5 +1,8 @@
 #include "test_support.h"
 
+#include <gtest/gtest.h>
+
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <cstdlib>
@@ -7,6 +10,8 @@
 #include <fstream>
 #include <sstream>
 #include <sys/wait.h>
+
+#include "core/error.h"
 
 namespace photic::test {
 
@@ -42,6 +47,43 @@ std::string slurp(const std::string& path) {
   return ss.str();
 }
 }  // namespace
+
+std::vector<BadFile> badCorpus(const std::string& prefix) {
+  namespace fs = std::filesystem;
+  std::vector<BadFile> files;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(fs::path(testDataDir()) / "bad", ec)) {
+    const std::string name = entry.path().filename().string();
+    if (entry.path().extension() != ".expect" || name.rfind(prefix, 0) != 0) continue;
+    std::ifstream in(entry.path());
+    BadFile f;
+    std::getline(in, f.expected);
+    while (!f.expected.empty() && f.expected.back() == '\r') f.expected.pop_back();
+    f.path = (entry.path().parent_path() / entry.path().stem()).string();
+    files.push_back(std::move(f));
+  }
+  std::sort(files.begin(), files.end(), [](const BadFile& a, const BadFile& b) { return a.path < b.path; });
+  return files;
+}
+
+int expectCorpusErrors(const std::string& prefix, const std::function<void(const std::string&)>& read) {
+  int checked = 0;
+  for (const BadFile& f : badCorpus(prefix)) {
+    EXPECT_FALSE(f.expected.empty()) << f.path << ".expect is empty";
+    std::string msg;
+    try {
+      read(f.path);
+      ADD_FAILURE() << f.path << ": no error";
+    } catch (const InputError& e) {
+      msg = e.what();
+    }
+    EXPECT_NE(msg.find(f.path), std::string::npos) << msg;
+    EXPECT_NE(msg.find(f.expected), std::string::npos) << "'" << msg << "' lacks '" << f.expected << "'";
+    EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+    ++checked;
+  }
+  return checked;
+}
 
 RunResult runPhotic(const std::string& args) {
   static int counter = 0;

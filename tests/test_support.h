@@ -1,6 +1,8 @@
 #pragma once
 // Helpers shared by the tests: where the data lives, running the photic binary.
+#include <functional>
 #include <string>
+#include <vector>
 
 namespace photic::test {
 
@@ -14,6 +16,16 @@ std::string sourceDir();     // repository root
 std::string photicBinary();  // the built photic executable
 // A fresh temporary folder for one test.
 std::string tempDir(const std::string& name);
+
+// The broken-file corpus: every tests/data/bad/<prefix>* file with a .expect beside it, and
+// the line of text its error message must contain.
+struct BadFile {
+  std::string path, expected;
+};
+std::vector<BadFile> badCorpus(const std::string& prefix = "");
+// Runs read(path) on each file of the corpus with that prefix and expects one InputError, on
+// one line, naming the file and containing the expected text. Returns how many it checked.
+int expectCorpusErrors(const std::string& prefix, const std::function<void(const std::string&)>& read);
 
 struct RunResult {
   int exitCode;

@@ -15,13 +15,9 @@ namespace {
 namespace fs = std::filesystem;
 
 std::vector<std::string> corpus() {
-  std::vector<std::string> files;
-  fs::path dir = fs::path(test::testDataDir()) / "bad";
-  std::error_code ec;
-  for (const auto& entry : fs::directory_iterator(dir, ec))
-    if (entry.path().extension() == ".expect") files.push_back(entry.path().stem().string());
-  std::sort(files.begin(), files.end());
-  return files;
+  std::vector<std::string> names;
+  for (const test::BadFile& f : test::badCorpus()) names.push_back(fs::path(f.path).filename().string());
+  return names;
 }
 
 class BadInput : public ::testing::TestWithParam<std::string> {};

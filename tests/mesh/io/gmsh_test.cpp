@@ -479,22 +479,7 @@ TEST(Gmsh, FuzzAscii41) { fuzz("fuzz41a.msh", readFileBytes(gmshDir() + "mixed_4
 // tests/data/bad/gmsh_*: each file beside its .expect gives one InputError, one line, naming
 // the file and containing the expected substring.
 TEST(Gmsh, BrokenFileCorpus) {
-  std::string dir = test::testDataDir() + "/bad";
-  int checked = 0;
-  for (const auto& entry : fs::directory_iterator(dir)) {
-    std::string name = entry.path().filename().string();
-    if (name.rfind("gmsh_", 0) != 0 || entry.path().extension() != ".expect") continue;
-    std::string file = entry.path().string();
-    file.resize(file.size() - 7);
-    std::string expect = readFileBytes(entry.path().string());
-    while (!expect.empty() && (expect.back() == '\n' || expect.back() == '\r')) expect.pop_back();
-    std::string msg = errorOf([&] { readGmsh(file); });
-    EXPECT_NE(msg.find(file), std::string::npos) << name << ": " << msg;
-    EXPECT_NE(msg.find(expect), std::string::npos) << name << ": '" << msg << "' lacks '" << expect << "'";
-    EXPECT_EQ(msg.find('\n'), std::string::npos) << name << ": " << msg;
-    ++checked;
-  }
-  EXPECT_GE(checked, 20);
+  EXPECT_GE(test::expectCorpusErrors("gmsh_", [](const std::string& f) { readGmsh(f); }), 20);
 }
 
 }  // namespace

@@ -100,22 +100,7 @@ TEST(OffRead, MissingFile) {
 
 // Every tests/data/bad/off_* file: InputError naming the file and holding the .expect text.
 TEST(OffErrors, BrokenCorpus) {
-  std::string dir = test::testDataDir() + "/bad";
-  int checked = 0;
-  for (const auto& entry : fs::directory_iterator(dir)) {
-    std::string name = entry.path().filename().string();
-    if (name.rfind("off_", 0) != 0 || entry.path().extension() == ".expect") continue;
-    std::ifstream in(entry.path().string() + ".expect");
-    std::string expect;
-    std::getline(in, expect);
-    ASSERT_FALSE(expect.empty()) << "missing .expect for " << name;
-    std::string msg = offError(entry.path().string());
-    EXPECT_NE(msg.find(entry.path().string()), std::string::npos) << name << ": " << msg;
-    EXPECT_NE(msg.find(expect), std::string::npos) << name << ": '" << msg << "' lacks '" << expect << "'";
-    EXPECT_EQ(msg.find('\n'), std::string::npos) << name << ": " << msg;
-    ++checked;
-  }
-  EXPECT_GE(checked, 15);
+  EXPECT_GE(test::expectCorpusErrors("off_", [](const std::string& f) { readOff(f); }), 15);
 }
 
 TEST(OffErrors, InlineCases) {

@@ -382,28 +382,7 @@ TEST(Plot3dErrors, RandomBytesNeverCrash) {
 // Every tests/data/bad/plot3d_*xyz.bin: readMesh (which pairs the q file) fails with an
 // InputError naming the grid file and holding the .expect text.
 TEST(Plot3dErrors, BrokenCorpus) {
-  std::string dir = test::testDataDir() + "/bad";
-  int checked = 0;
-  for (const auto& entry : fs::directory_iterator(dir)) {
-    std::string name = entry.path().filename().string();
-    if (name.rfind("plot3d_", 0) != 0 || name.size() < 7 || name.substr(name.size() - 7) != "xyz.bin")
-      continue;
-    std::ifstream in(entry.path().string() + ".expect");
-    std::string expect;
-    std::getline(in, expect);
-    ASSERT_FALSE(expect.empty()) << "missing .expect for " << name;
-    std::string msg;
-    try {
-      readMesh(entry.path().string());
-    } catch (const InputError& e) {
-      msg = e.what();
-    }
-    EXPECT_NE(msg.find(entry.path().string()), std::string::npos) << name << ": " << msg;
-    EXPECT_NE(msg.find(expect), std::string::npos) << name << ": '" << msg << "' lacks '" << expect << "'";
-    EXPECT_EQ(msg.find('\n'), std::string::npos) << name << ": " << msg;
-    ++checked;
-  }
-  EXPECT_GE(checked, 9);
+  EXPECT_GE(test::expectCorpusErrors("plot3d_", [](const std::string& f) { readMesh(f); }), 9);
 }
 
 TEST(Plot3dErrors, MissingSolutionNamesWhereItLooked) {

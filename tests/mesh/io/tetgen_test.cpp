@@ -223,22 +223,7 @@ TEST(TetGen, TruncationNeverCrashes) {
 // tests/data/bad/tetgen_*: the file beside each .expect gives one InputError, on one line,
 // naming that file and containing the expected substring.
 TEST(TetGen, BrokenFileCorpus) {
-  std::string dir = test::testDataDir() + "/bad";
-  int checked = 0;
-  for (const auto& entry : fs::directory_iterator(dir)) {
-    std::string name = entry.path().filename().string();
-    if (name.rfind("tetgen_", 0) != 0 || entry.path().extension() != ".expect") continue;
-    std::string file = entry.path().string();
-    file.resize(file.size() - 7);
-    std::string expect = readFileBytes(entry.path().string());
-    while (!expect.empty() && (expect.back() == '\n' || expect.back() == '\r')) expect.pop_back();
-    std::string msg = errorOf([&] { readTetGen(file); });
-    EXPECT_NE(msg.find(file), std::string::npos) << name << ": " << msg;
-    EXPECT_NE(msg.find(expect), std::string::npos) << name << ": '" << msg << "' lacks '" << expect << "'";
-    EXPECT_EQ(msg.find('\n'), std::string::npos) << name << ": " << msg;
-    ++checked;
-  }
-  EXPECT_GE(checked, 30);
+  EXPECT_GE(test::expectCorpusErrors("tetgen_", [](const std::string& f) { readTetGen(f); }), 30);
 }
 
 }  // namespace
