@@ -137,6 +137,7 @@ inline glm::vec4 PreIntegrator::segment(float sf, float sb, float length) const 
     const float tauF = p0.attenuation + uf * (p1.attenuation - p0.attenuation);
     const float tauB = p0.attenuation + ub * (p1.attenuation - p0.attenuation);
     const float a = tauF * length, b = tauB * length;
+    if (a == 0.0f && b == 0.0f) return glm::vec4(0.0f);  // a transparent piece
     if (a < detail::kThinPiece && b < detail::kThinPiece) {
       const float x = 0.5f * (a + b);
       const float alpha = x * (1.0f - x * (0.5f - x * (1.0f / 6.0f - x * (1.0f / 24.0f - x * (1.0f / 120.0f)))));
