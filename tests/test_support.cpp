@@ -48,6 +48,16 @@ std::string slurp(const std::string& path) {
 }
 }  // namespace
 
+std::string errorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "expected an InputError";
+  return "";
+}
+
 std::vector<BadFile> badCorpus(const std::string& prefix) {
   namespace fs = std::filesystem;
   std::vector<BadFile> files;
@@ -70,13 +80,7 @@ int expectCorpusErrors(const std::string& prefix, const std::function<void(const
   int checked = 0;
   for (const BadFile& f : badCorpus(prefix)) {
     EXPECT_FALSE(f.expected.empty()) << f.path << ".expect is empty";
-    std::string msg;
-    try {
-      read(f.path);
-      ADD_FAILURE() << f.path << ": no error";
-    } catch (const InputError& e) {
-      msg = e.what();
-    }
+    const std::string msg = errorOf([&] { read(f.path); });
     EXPECT_NE(msg.find(f.path), std::string::npos) << msg;
     EXPECT_NE(msg.find(f.expected), std::string::npos) << "'" << msg << "' lacks '" << f.expected << "'";
     EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;

@@ -17,6 +17,9 @@ std::string photicBinary();  // the built photic executable
 // A fresh temporary folder for one test.
 std::string tempDir(const std::string& name);
 
+// The InputError message of f(), or "" (and a test failure) when f() does not throw one.
+std::string errorOf(const std::function<void()>& f);
+
 // The broken-file corpus: every tests/data/bad/<prefix>* file with a .expect beside it, and
 // the line of text its error message must contain.
 struct BadFile {

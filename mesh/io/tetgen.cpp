@@ -31,6 +31,17 @@ namespace photic {
 
 namespace {
 
+// After the last of n records nothing may follow: extra values on the last record's line
+// (prevLine), or more records than the header counts.
+void expectEndAfterRecords(TextScanner& s, uint64_t prevLine, const std::string& perLine, uint64_t n,
+                           const char* records) {
+  if (s.atEnd()) return;
+  s.token("end of file");
+  if (s.line() == prevLine) s.fail("too many values on this line (expected " + perLine + ")");
+  s.fail("expected the end of the file after " + std::to_string(n) + " " + records + " (more " + records +
+         " than the header says?), found more data");
+}
+
 namespace fs = std::filesystem;
 
 constexpr uint64_t kMaxVertices = std::numeric_limits<uint32_t>::max() - 1;
@@ -137,13 +148,7 @@ NodeFile readNodeFile(const std::string& path) {
     }
     prevLine = line;
   }
-  if (!s.atEnd()) {
-    s.token("end of file");
-    if (s.line() == prevLine)
-      s.fail("too many values on this line (expected " + std::to_string(perLine) + ": " + describe() + ")");
-    s.fail("expected the end of the file after " + std::to_string(n) +
-           " points (more points than the header says?), found more data");
-  }
+  expectEndAfterRecords(s, prevLine, std::to_string(perLine) + ": " + describe(), n, "points");
   return out;
 }
 
@@ -213,13 +218,7 @@ void readEleFile(const std::string& path, const std::string& nodePath, const Nod
     mesh.tetLocation[t] = line;
     prevLine = line;
   }
-  if (!s.atEnd()) {
-    s.token("end of file");
-    if (s.line() == prevLine)
-      s.fail("too many values on this line (expected " + std::to_string(perLine) + ": " + describe() + ")");
-    s.fail("expected the end of the file after " + std::to_string(n) +
-           " tetrahedra (more tetrahedra than the header says?), found more data");
-  }
+  expectEndAfterRecords(s, prevLine, std::to_string(perLine) + ": " + describe(), n, "tetrahedra");
   if (perTet == 10) {
     std::vector<uint8_t> used(static_cast<size_t>(nv), 0);
     for (uint32_t v : mesh.tets) used[v] = 1;

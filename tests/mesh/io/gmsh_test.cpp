@@ -24,16 +24,7 @@ namespace fs = std::filesystem;
 
 std::string gmshDir() { return test::testDataDir() + "/gmsh/"; }
 
-// The InputError message of f(), or "" (and a test failure) when f() does not throw one.
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected an InputError";
-  return "";
-}
+using test::errorOf;
 
 std::string writeTemp(const std::string& name, const std::string& bytes) {
   static const std::string dir = test::tempDir("gmsh");

@@ -23,15 +23,7 @@ namespace fs = std::filesystem;
 
 std::string tetgenDir() { return test::testDataDir() + "/tetgen/"; }
 
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected an InputError";
-  return "";
-}
+using test::errorOf;
 
 double signedVolume(const RawMesh& m, size_t t) {
   const double* p[4];
