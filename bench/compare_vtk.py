@@ -12,6 +12,7 @@ Debian's VTK bindings, so /usr/bin/python3, not the pyenv python3 on the PATH.
 Sub-commands (used by the above, or by hand):
   compare_vtk.py gen-torus N OUT.off        64^3 torus grid, the field of photic's mesh.grid
   compare_vtk.py worker ...                 one VTK mapper, one scene (prints one JSON line)
+  compare_vtk.py table [results.json]       prints the tables again from a results file
   compare_vtk.py scene-helper ...           prints TF points / a look-at eye for a scene file
 
 The mapping of photic's scene to VTK (see bench/README.md):
@@ -29,10 +30,12 @@ The mapping of photic's scene to VTK (see bench/README.md):
            the attenuation linearly between the points, so the mapping is exact, not fitted.
 """
 import argparse
+import hashlib
 import json
 import math
 import os
 import re
+import shutil
 import statistics
 import subprocess
 import sys
@@ -411,6 +414,13 @@ def main():
     if len(sys.argv) > 1 and sys.argv[1] == "gen-torus":
         gen_torus(int(sys.argv[2]), sys.argv[3])
         return
+    if len(sys.argv) > 1 and sys.argv[1] == "table":
+        path = sys.argv[2] if len(sys.argv) > 2 else os.path.join(HERE, "out", "results.json")
+        results = json.load(open(path))
+        for e in results["scenes"]:
+            summarize(e)
+        print_table(results)
+        return
     if len(sys.argv) > 1 and sys.argv[1] == "worker":
         p = argparse.ArgumentParser(prog="compare_vtk.py worker")
         p.add_argument("--scene", required=True)
@@ -455,13 +465,21 @@ def main():
             p.error(f"unknown scene '{s}' (known: {', '.join(SCENES)})")
     meshdir = os.path.join(a.out, "meshes")
     os.makedirs(meshdir, exist_ok=True)
-    photic = os.path.abspath(a.photic)
+    # A private copy of the binary: others may rebuild build/cli/photic during a long run.
+    source_binary = os.path.abspath(a.photic)
+    photic = os.path.join(a.out, "photic.snapshot")
+    shutil.copy2(source_binary, photic + ".tmp")
+    os.replace(photic + ".tmp", photic)
     version = run([photic, "--version"]).stdout.strip()
     try:
         commit = run(["git", "-C", REPO, "describe", "--always", "--dirty"]).stdout.strip()
     except (RuntimeError, OSError):
         commit = None
-    results = {"photic": version, "photic_binary": photic, "repo_commit": commit, "size": size,
+    with open(photic, "rb") as f:
+        digest = hashlib.sha256(f.read()).hexdigest()[:16]
+    mtime = time.strftime("%Y-%m-%dT%H:%M:%S", time.localtime(os.path.getmtime(source_binary)))
+    results = {"photic": version, "photic_binary": source_binary, "photic_binary_mtime": mtime,
+               "photic_binary_sha256": digest, "repo_commit": commit, "size": size,
                "runs": a.runs, "nproc": os.cpu_count(),
                "started": time.strftime("%Y-%m-%dT%H:%M:%S"), "scenes": []}
 
@@ -476,9 +494,10 @@ def main():
         bg = scene.get("image", {}).get("background", [1, 1, 1, 1])
         ppng = os.path.join(a.out, f"{name}_photic.png")
         print(f"[{name}] photic x{a.runs}", flush=True)
+        load0 = os.getloadavg()[0]
         pr = photic_runs(photic, scene_path, vtu, size, ppng, a.runs)
         entry = {"scene": name, "scene_file": os.path.relpath(scene_path, REPO), "mesh": vtu, "size": size,
-                 "photic": {"runs": pr}, "vtk": {}}
+                 "loadavg_1min": [load0], "photic": {"runs": pr}, "vtk": {}}
         for m in mappers:
             vpng = os.path.join(a.out, f"{name}_{m}.png")
             print(f"[{name}] VTK {MAPPER_NAMES[m]} (1 + {a.runs} frames)", flush=True)
@@ -493,25 +512,17 @@ def main():
                 res = {"mapper": MAPPER_NAMES[m], "error": str(e)[-2000:]}
                 print(f"[{name}] {m} failed: {str(e)[-500:]}", flush=True)
             entry["vtk"][m] = res
+            entry["loadavg_1min"].append(os.getloadavg()[0])
             entry["tets"] = entry.get("tets") or res.get("tets")
         # photic once more after VTK, so that its median brackets the VTK runs in time.
         print(f"[{name}] photic x{a.runs} (after VTK)", flush=True)
         pr2 = photic_runs(photic, scene_path, vtu, size, ppng, a.runs)
-        allp = pr + pr2
         entry["photic"]["runs_after_vtk"] = pr2
-        ph = {"render_s": med([r["times"]["render"] for r in allp]),
-              "load_s": med([r["times"]["load"] for r in allp]),
-              "prepare_s": med([sum(r["times"].get(k, 0) for k in ("gradients", "embree", "table")) for r in allp]),
-              "total_s": med([r["times"]["total"] for r in allp]),
-              "wall_s": med([r["wall_s"] for r in allp]), "threads": allp[0]["threads"]}
-        entry["photic"].update(ph)
+        entry["loadavg_1min"].append(os.getloadavg()[0])
         if entry.get("tets") is None:
             info = json.loads(run([photic, "info", vtu, "--json"]).stdout)
             entry["tets"] = info["tets"]
-        for m, res in entry["vtk"].items():
-            if res.get("rerender_median_s"):
-                res["ratio_vs_photic_render"] = res["rerender_median_s"] / ph["render_s"]
-                res["ratio_vs_photic_wall"] = res["rerender_median_s"] / ph["wall_s"]
+        summarize(entry)
         panels = [("photic", ppng)] + [(m, os.path.join(a.out, f"{name}_{m}.png"))
                                        for m in mappers if "error" not in entry["vtk"][m]]
         sbs = os.path.join(a.out, f"{name}_side_by_side.png")
@@ -525,31 +536,74 @@ def main():
     print(f"\nresults: {os.path.join(a.out, 'results.json')}; images: {a.out}/<scene>_*.png")
 
 
-def print_table(results, mappers):
+def summarize(entry):
+    """Medians (and minima) of photic's 2R processes and of each mapper's R re-renders; ratios."""
+    before, after = entry["photic"]["runs"], entry["photic"].get("runs_after_vtk", [])
+    allp = before + after
+    render = [r["times"]["render"] for r in allp]
+    entry["photic"].update({
+        "render_s": med(render), "render_min_s": min(render),
+        "render_before_vtk_s": med([r["times"]["render"] for r in before]),
+        "render_after_vtk_s": med([r["times"]["render"] for r in after]),
+        "load_s": med([r["times"]["load"] for r in allp]),
+        "prepare_s": med([sum(r["times"].get(k, 0) for k in ("gradients", "embree", "table")) for r in allp]),
+        "total_s": med([r["times"]["total"] for r in allp]),
+        "wall_s": med([r["wall_s"] for r in allp]), "threads": allp[0]["threads"]})
+    ph = entry["photic"]
+    for res in entry["vtk"].values():
+        if res.get("rerender_s"):
+            res["rerender_median_s"] = med(res["rerender_s"])
+            res["rerender_min_s"] = min(res["rerender_s"])
+            res["ratio_vs_photic_render"] = res["rerender_median_s"] / ph["render_s"]
+            res["ratio_vs_photic_wall"] = res["rerender_median_s"] / ph["wall_s"]
+            res["ratio_min_vs_photic_min"] = res["rerender_min_s"] / ph["render_min_s"]
+
+
+def format_rows(rows):
+    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
+    out = []
+    for k, r in enumerate(rows):
+        out.append("| " + " | ".join(c.ljust(w) for c, w in zip(r, widths)) + " |")
+        if k == 0:
+            out.append("|" + "|".join("-" * (w + 2) for w in widths) + "|")
+    return "\n".join(out)
+
+
+def print_table(results, mappers=None):
+    if mappers is None:
+        mappers = [m for m in MAPPERS if any(m in e["vtk"] for e in results["scenes"])]
     vtkv = next((r["vtk"] for e in results["scenes"] for r in e["vtk"].values() if "vtk" in r), "?")
-    print(f"\n{results['photic']} vs VTK {vtkv}, {results['size']}, median of {results['runs']} re-renders "
-          f"(photic: median of {2 * results['runs']} processes, before and after VTK), {results['nproc']} cores")
-    head = ["scene", "tets", "size", "photic render", "photic load", "photic wall"]
+    runs = results["runs"]
+    print(f"\n{results['photic']} vs VTK {vtkv}, {results['size']}, {results['nproc']} cores. Medians: VTK of "
+          f"{runs} re-renders (after one untimed frame), photic of {2 * runs} processes ({runs} before the VTK "
+          f"runs, {runs} after; their medians in brackets). Ratio = VTK / photic render; RMSE vs photic on "
+          f"RGB in [0, 1], whole image (foreground only). Load avg: the 1-minute load average seen "
+          f"during the scene (the cores are shared).")
+    head = ["scene", "tets", "size", "load avg", "photic render (before/after)", "photic load", "photic wall"]
     for m in mappers:
-        head += [f"{m} s", f"{m}/photic", f"{m} RMSE (fg)"]
-    rows = [head]
+        head += [f"{m}", f"{m}/photic", f"{m} RMSE (fg)"]
+    rows, best = [head], [["scene", "photic render"] + [f"{m} (ratio)" for m in mappers]]
     for e in results["scenes"]:
         ph = e["photic"]
-        row = [e["scene"], f"{e['tets'] / 1e6:.2f} M", e["size"], f"{ph['render_s']:.3f} s",
+        la = e.get("loadavg_1min") or []
+        row = [e["scene"], f"{e['tets'] / 1e6:.2f} M", e["size"],
+               f"{min(la):.1f}-{max(la):.1f}" if la else "?", f"{ph['render_s']:.2f} s ({ph['render_before_vtk_s']:.2f}/{ph['render_after_vtk_s']:.2f})",
                f"{ph['load_s']:.2f} s", f"{ph['wall_s']:.2f} s"]
+        brow = [e["scene"], f"{ph['render_min_s']:.2f} s"]
         for m in mappers:
             r = e["vtk"].get(m, {})
             if r.get("rerender_median_s"):
-                row += [f"{r['rerender_median_s']:.2f} s", f"{r['ratio_vs_photic_render']:.1f}x",
+                row += [f"{r['rerender_median_s']:.2f} s", f"{r['ratio_vs_photic_render']:.2f}x",
                         f"{r['rmse']:.4f} ({r['rmse_foreground']:.4f})"]
+                brow += [f"{r['rerender_min_s']:.2f} s ({r['ratio_min_vs_photic_min']:.2f}x)"]
             else:
-                row += ["failed", "-", "-"]
+                row += ["failed" if m in e["vtk"] else "-", "-", "-"]
+                brow += ["-"]
         rows.append(row)
-    widths = [max(len(r[i]) for r in rows) for i in range(len(head))]
-    for k, r in enumerate(rows):
-        print("| " + " | ".join(c.ljust(w) for c, w in zip(r, widths)) + " |")
-        if k == 0:
-            print("|" + "|".join("-" * (w + 2) for w in widths) + "|")
+        best.append(brow)
+    print(format_rows(rows))
+    print("\nBest of the runs (minimum re-render time; ratio of minima), less sensitive to other load:")
+    print(format_rows(best))
 
 
 if __name__ == "__main__":
