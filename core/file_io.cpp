@@ -63,6 +63,12 @@ void AtomicFile::commit() {
   committed_ = true;
 }
 
+std::string lowerExtension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
+}
+
 void writeFileAtomic(const std::string& path, std::string_view bytes) {
   AtomicFile f(path);
   f.write(bytes);

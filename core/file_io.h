@@ -33,6 +33,9 @@ class AtomicFile {
   bool committed_ = false;
 };
 
+// The extension of path with its dot, in lower case ("" when it has none).
+std::string lowerExtension(const std::string& path);
+
 // Convenience: write the whole of bytes to path atomically.
 void writeFileAtomic(const std::string& path, std::string_view bytes);
 

@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "core/error.h"
+#include "core/text_scanner.h"
 
 namespace photic {
 
@@ -51,23 +52,6 @@ size_t utf8SequenceLength(std::string_view s, size_t i) {
   return n;
 }
 
-void appendUtf8(std::string& out, uint32_t cp) {
-  if (cp < 0x80) {
-    out += static_cast<char>(cp);
-  } else if (cp < 0x800) {
-    out += static_cast<char>(0xC0 | (cp >> 6));
-    out += static_cast<char>(0x80 | (cp & 0x3F));
-  } else if (cp < 0x10000) {
-    out += static_cast<char>(0xE0 | (cp >> 12));
-    out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
-    out += static_cast<char>(0x80 | (cp & 0x3F));
-  } else {
-    out += static_cast<char>(0xF0 | (cp >> 18));
-    out += static_cast<char>(0x80 | ((cp >> 12) & 0x3F));
-    out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
-    out += static_cast<char>(0x80 | (cp & 0x3F));
-  }
-}
 
 // Built by appending: GCC 12 warns falsely (-Wrestrict) on "'" + std::string(...).
 std::string quoted(std::string_view text) {

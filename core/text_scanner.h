@@ -62,6 +62,9 @@ class TextScanner {
   uint64_t tokenLine_ = 1;
 };
 
+// Appends the UTF-8 encoding of code point cp (at most 0x10FFFF) to out.
+void appendUtf8(std::string& out, uint32_t cp);
+
 // ASCII case-insensitive equality.
 bool equalsNoCase(std::string_view a, std::string_view b);
 

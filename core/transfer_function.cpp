@@ -83,26 +83,24 @@ struct GaussLegendre {
     const double pi = 3.14159265358979323846;
     for (int i = 0; i < kGaussN; ++i) {
       double z = std::cos(pi * (i + 0.75) / (kGaussN + 0.5));
-      double dp = 1.0;
-      for (int iter = 0; iter < 100; ++iter) {
+      // P_N(z) and its derivative by the three-term recurrence.
+      auto legendre = [](double z, double& derivative) {
         double p0 = 1.0, p1 = z;
         for (int k = 2; k <= kGaussN; ++k) {
           const double p2 = ((2 * k - 1) * z * p1 - (k - 1) * p0) / k;
           p0 = p1;
           p1 = p2;
         }
-        dp = kGaussN * (z * p1 - p0) / (z * z - 1.0);
-        const double dz = p1 / dp;
+        derivative = kGaussN * (z * p1 - p0) / (z * z - 1.0);
+        return p1;
+      };
+      double dp = 1.0;
+      for (int iter = 0; iter < 100; ++iter) {
+        const double dz = legendre(z, dp) / dp;
         z -= dz;
         if (std::fabs(dz) < 1e-15) break;
       }
-      double p0 = 1.0, p1 = z;
-      for (int k = 2; k <= kGaussN; ++k) {
-        const double p2 = ((2 * k - 1) * z * p1 - (k - 1) * p0) / k;
-        p0 = p1;
-        p1 = p2;
-      }
-      dp = kGaussN * (z * p1 - p0) / (z * z - 1.0);
+      legendre(z, dp);
       x[i] = z;
       w[i] = 2.0 / ((1.0 - z * z) * dp * dp);
     }

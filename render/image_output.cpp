@@ -8,19 +8,10 @@
 #include <unistd.h>
 
 #include "core/error.h"
+#include "core/file_io.h"
 #include "core/version.h"
 
 namespace photic {
-
-namespace {
-
-std::string lowerExtension(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return ext;
-}
-
-}  // namespace
 
 void writeFrame(const std::string& path, const Frame& frame, const ImageMetadata& metadata,
                 const std::vector<ImageLayer>& extraLayers) {

@@ -47,12 +47,6 @@ namespace fs = std::filesystem;
 constexpr uint64_t kMaxVertices = std::numeric_limits<uint32_t>::max() - 1;
 
 
-std::string lowerExtension(const std::string& path) {
-  std::string ext = fs::path(path).extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return ext;
-}
-
 bool isFile(const std::string& path) {
   std::error_code ec;
   return fs::is_regular_file(path, ec);
