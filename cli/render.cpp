@@ -121,6 +121,10 @@ void runRender(const RenderArgs& args) {
                         {"reentries", stats.reentries},
                         {"ambiguous_exits", stats.ambiguousExits},
                         {"step_cap_rays", stats.stepCapRays},
+                        {"pel_evaluations", stats.pel.evaluations},
+                        {"line_pixels", stats.pel.lines},
+                        {"pel_locates", stats.pel.locates},
+                        {"pel_locate_steps", stats.pel.locateSteps},
                         {"threads", threadsUsed},
                         {"times",
                          {{"load", loadSeconds},
@@ -139,6 +143,12 @@ void runRender(const RenderArgs& args) {
                 stats.seconds > 0 ? double(stats.cellSteps) / stats.seconds / threadsUsed / 1e6 : 0.0);
     std::printf("iso hits    %llu; ambiguous exits %llu; early terminated %llu\n", (unsigned long long)stats.isoHits,
                 (unsigned long long)stats.ambiguousExits, (unsigned long long)stats.earlyTerminated);
+    if (stats.pel.evaluations)
+      std::printf("lines       %llu line hits of %llu tested; %llu point locations, %.2f cells each, %llu outside\n",
+                  (unsigned long long)stats.pel.lines, (unsigned long long)stats.pel.evaluations,
+                  (unsigned long long)stats.pel.locates,
+                  stats.pel.locates ? double(stats.pel.locateSteps) / double(stats.pel.locates) : 0.0,
+                  (unsigned long long)stats.pel.outside);
     std::printf("times       load %.3f s, gradients %.3f s, table %.3f s, embree %.3f s, render %.3f s, write %.3f s\n",
                 loadSeconds, gradientSeconds, tableSeconds, embreeSeconds, stats.seconds, writeSeconds);
   } else if (!args.quiet) {

@@ -148,6 +148,17 @@ struct EnumNames<Integrator> {
       {{Integrator::Table, "table"}, {Integrator::Exact, "exact"}}};
 };
 
+template <>
+struct EnumNames<PelTest> {
+  static constexpr std::array<std::pair<PelTest, std::string_view>, 2> kValues{
+      {{PelTest::Scaled, "scaled"}, {PelTest::Paper, "paper"}}};
+};
+template <>
+struct EnumNames<RenderStyle> {
+  static constexpr std::array<std::pair<RenderStyle, std::string_view>, 2> kValues{
+      {{RenderStyle::Shaded, "shaded"}, {RenderStyle::Lines, "lines"}}};
+};
+
 template <class E>
 std::vector<std::string> enumNameList() {
   std::vector<std::string> names;
@@ -293,6 +304,8 @@ template <class Io>
 void fields(Io& io, TransferFunctionDesc& t);
 template <class Io>
 void fields(Io& io, IsosurfaceDesc& s);
+template <class Io>
+void fields(Io& io, PelDesc& p);
 template <class Io>
 void fields(Io& io, LightDesc& l);
 template <class Io>
@@ -543,6 +556,19 @@ void fields(Io& io, IsosurfaceDesc& s) {
   io.field("value", s.value);
   io.field("color", s.color, kUnit);
   io.field("opacity", s.opacity, kUnit);
+  io.field("pel", s.pel);
+}
+
+template <class Io>
+void fields(Io& io, PelDesc& p) {
+  io.field("enabled", p.enabled);
+  io.field("alpha", p.alpha, above(0));
+  io.field("beta", p.beta, above(0));
+  io.field("test", p.test);
+  io.field("epsilon", p.epsilon, atLeast(0));
+  io.field("color", p.color, kUnit);
+  io.field("opacity", p.opacity, kUnit);
+  io.field("lights", p.lights);
 }
 
 template <class Io>
@@ -597,6 +623,7 @@ void fields(Io& io, RenderDesc& r) {
   io.field("table_size", r.tableSize, closed(16, 4096));
   io.field("early_termination", r.earlyTermination, openClosed(0, 1));
   io.field("volume", r.volume);
+  io.field("style", r.style);
   io.field("tile_size", r.tileSize, closed(1, 1024));
   io.field("max_steps", r.maxSteps, closed(1, INT_MAX));
 }
@@ -773,6 +800,15 @@ std::string sceneToJson(const SceneDesc& scene) {
   std::string out;
   prettyPrint(toJson(scene), 0, out);
   return out + "\n";
+}
+
+}  // namespace photic
+
+namespace photic {
+
+float PelDesc::epsilonOrDefault() const {
+  if (epsilon) return *epsilon;
+  return test == PelTest::Paper ? kPelDefaultEpsilonPaper : kPelDefaultEpsilonScaled;
 }
 
 }  // namespace photic

@@ -41,11 +41,35 @@ struct TransferFunctionDesc {
   int colormapSamples = 16;
 };
 
+// Which test decides a photic extremum line (docs/pel.md): the paper's v1 - max(v0, v2) > epsilon,
+// or the same strength divided by (gamma / 0.01)^2, which does not change with the image size.
+enum class PelTest { Scaled, Paper };
+
+// Photic extremum lines on one isosurface (docs/pel.md).
+struct PelDesc {
+  bool enabled = false;
+  float alpha = 4.0f;  // central-difference spacing delta = alpha * insphere radius
+  float beta = 3.0f;   // maximum-check spacing gamma = beta * pixel size at the hit
+  PelTest test = PelTest::Scaled;
+  std::optional<float> epsilon;  // default: kPelDefaultEpsilonScaled or kPelDefaultEpsilonPaper
+  glm::vec3 color{0.0f};
+  float opacity = 1.0f;
+  std::vector<glm::dvec3> lights;  // auxiliary point lights (data coords), united with the eye light
+  float epsilonOrDefault() const;
+};
+constexpr float kPelDefaultEpsilonPaper = 0.65f;  // the paper's value for its torso
+constexpr float kPelDefaultEpsilonScaled = 0.1f;  // calibrated on the torso and a bumpy sphere (docs/pel.md)
+
 struct IsosurfaceDesc {
   float value = 0.0f;
   glm::vec3 color{0.9f, 0.9f, 0.9f};
   float opacity = 1.0f;
+  PelDesc pel;
 };
+
+// "shaded": volume, shaded isosurfaces and lines; "lines": the lines only, in their colour
+// on the background, hidden lines removed by their isosurfaces (the paper's Fig. 4, right).
+enum class RenderStyle { Shaded, Lines };
 
 enum class LightKind { Headlight, Directional, Point };
 
@@ -84,6 +108,7 @@ struct RenderDesc {
   int tableSize = 512;
   float earlyTermination = 0.99f;
   bool volume = true;  // direct volume rendering on/off (isosurfaces only when off)
+  RenderStyle style = RenderStyle::Shaded;
   int tileSize = 16;
   int maxSteps = 1 << 20;  // per ray: a bug becomes a diagnostic, not a hang
 };

@@ -14,8 +14,16 @@
 namespace photic {
 
 void writeFrame(const std::string& path, const Frame& frame, const ImageMetadata& metadata,
-                const std::vector<ImageLayer>& extraLayers) {
+                const std::vector<ImageLayer>& extraLayersIn) {
   namespace fs = std::filesystem;
+  std::vector<ImageLayer> extraLayers;
+  if (!frame.lineMask.empty()) {
+    ImageLayer mask{"pel.mask", std::vector<float>(frame.lineMask.begin(), frame.lineMask.end())};
+    extraLayers.push_back(std::move(mask));
+    extraLayers.push_back(ImageLayer{"pel.strength", frame.lineStrength});
+    extraLayers.push_back(ImageLayer{"pel.scaled", frame.lineScaled});
+  }
+  extraLayers.insert(extraLayers.end(), extraLayersIn.begin(), extraLayersIn.end());
   const std::string ext = lowerExtension(path);
   if (ext.empty()) throw InputError(path + ": the output needs an extension (.png, .exr, .tif, ...)");
   fs::path target(path);

@@ -5,7 +5,9 @@
 // (transfer-function and isosurface colours are display, i.e. sRGB-encoded, values) and
 // tagged sRGB. EXR: float layers R, G, B, A, Z (distance from the eye to the first
 // isosurface hit, data units, +inf where none), N.X, N.Y, N.Z (its normal) and isoId
-// (index of the first isosurface hit, -1 where none); extra named layers can be added.
+// (index of the first isosurface hit, -1 where none); when an isosurface has lines,
+// pel.mask, pel.strength and pel.scaled (Frame's line layers, NaN where the line test did
+// not run); extra named layers can be added.
 // Every image carries the scene and the parameters in its metadata ("photic:scene").
 #include <string>
 #include <utility>

@@ -28,6 +28,7 @@ void RenderStats::add(const RenderStats& o) {
     firstStepCapTet = o.firstStepCapTet;
   }
   stepCapRays += o.stepCapRays;
+  pel.add(o.pel);
 }
 
 struct Renderer::PixelOut {
@@ -39,6 +40,8 @@ struct Renderer::PixelOut {
   uint32_t stepCapTet = kBoundary;
   double walkLength = 0;
   int segments = 0;
+  bool pelTested = false, line = false;  // the first line test along the ray
+  float lineStrength = NAN, lineScaled = NAN;
 };
 
 namespace {
@@ -155,7 +158,8 @@ Renderer::Renderer(const TetMesh& mesh, const FieldGradients& gradients, int fie
       gradients_(gradients),
       scalar_(mesh.fields.at(static_cast<size_t>(field)).values),
       pre_(preintegrator),
-      entry_(mesh) {
+      entry_(mesh),
+      pel_(mesh, gradients) {
   // Position and value side by side: one cache line per vertex the walk visits.
   vertices_.resize(mesh.vertexCount());
   for (size_t v = 0; v < vertices_.size(); ++v) vertices_[v] = glm::vec4(mesh.positions[v], scalar_[v]);
@@ -182,9 +186,50 @@ float Renderer::startDistance(const Ray& ray) const {
   return back + 1e-3f;
 }
 
+Renderer::View Renderer::makeView(const Camera& camera) {
+  View v;
+  v.eye = glm::vec3(camera.eye());
+  v.orthographic = camera.projection() == Projection::Orthographic;
+  v.pixelSize = static_cast<float>(camera.pixelSize(1.0));
+  return v;
+}
+
+// Lines composite in front of their surface at the same depth: opaque lines (the default)
+// hide the surface, translucent ones tint it.
+void Renderer::isoHit(const RenderSettings& s, const View& view, const IsoSpec& iso, uint32_t tet, const glm::vec3& x,
+                      const glm::vec3& n, const glm::vec3& d, float depth, PixelOut& out, RenderStats& stats) const {
+  const bool linesStyle = s.style == RenderStyle::Lines;
+  if (linesStyle && !iso.pel.enabled) return;  // the lines style draws only surfaces with lines
+  ++stats.isoHits;
+  // Only where the hit can still show: a line behind 1/256 of transmittance changes no pixel.
+  if (iso.pel.enabled && 1.0f - out.acc.a > 1.0f / 256.0f) {
+    const PelResult r = pel_.evaluate(x, tet, view.eye, view.pixelSizeAt(x), iso.pel, stats.pel);
+    if (!out.pelTested) {
+      out.pelTested = true;
+      out.line = r.line;
+      if (r.valid) {
+        out.lineStrength = r.strength;
+        out.lineScaled = r.scaled;
+      }
+    }
+    if (r.line) composite(out.acc, glm::vec4(iso.pel.color * iso.pel.opacity, iso.pel.opacity));
+  }
+  if (linesStyle) {
+    composite(out.acc, glm::vec4(glm::vec3(s.background), 1.0f));  // an occluder the colour of the paper
+  } else {
+    const glm::vec3 rgb = shade(s, iso, n, x, d);
+    composite(out.acc, glm::vec4(rgb * iso.opacity, iso.opacity));
+  }
+  if (out.iso < 0) {
+    out.iso = static_cast<int>(&iso - s.isosurfaces.data());
+    out.depth = depth;
+    out.normal = glm::dot(n, d) > 0 ? -n : n;
+  }
+}
+
 template <bool kVolume, bool kIso, bool kLog>
-void Renderer::traceRay(const Ray& ray, float tStart, const RenderSettings& s, PixelOut& out, RenderStats& stats,
-                        std::vector<TraceStep>* log) const {
+void Renderer::traceRay(const Ray& ray, float tStart, const RenderSettings& s, const View& view, PixelOut& out,
+                        RenderStats& stats, std::vector<TraceStep>* log) const {
   const int isoCount = static_cast<int>(s.isosurfaces.size());
   EntryHit hit;
   ++stats.entryQueries;
@@ -298,15 +343,7 @@ void Renderer::traceRay(const Ray& ray, float tStart, const RenderSettings& s, P
           }
           float gl = glm::length(grad);
           glm::vec3 n = gl > 0 ? grad / gl : -frame.d;
-          glm::vec3 hitPoint = frame.o + tHit * frame.d;
-          glm::vec3 rgb = shade(s, iso, n, hitPoint, frame.d);
-          composite(out.acc, glm::vec4(rgb * iso.opacity, iso.opacity));
-          ++stats.isoHits;
-          if (out.iso < 0) {
-            out.iso = static_cast<int>(&iso - s.isosurfaces.data());
-            out.depth = tHit - tStart;
-            out.normal = glm::dot(n, frame.d) > 0 ? -n : n;
-          }
+          isoHit(s, view, iso, tet, frame.o + tHit * frame.d, n, frame.d, tHit - tStart, out, stats);
           ta = tHit;
           sa = iso.value;
         }
@@ -349,19 +386,20 @@ void Renderer::traceRay(const Ray& ray, float tStart, const RenderSettings& s, P
   }
 }
 
-void Renderer::dispatch(const Ray& ray, float tStart, const RenderSettings& s, PixelOut& out, RenderStats& stats,
-                        std::vector<TraceStep>* log) const {
+void Renderer::dispatch(const Ray& ray, float tStart, const RenderSettings& s, const View& view, PixelOut& out,
+                        RenderStats& stats, std::vector<TraceStep>* log) const {
   const bool iso = !s.isosurfaces.empty();
+  const bool volume = s.volume && s.style != RenderStyle::Lines;
   if (log) {
-    traceRay<true, true, true>(ray, tStart, s, out, stats, log);
-  } else if (s.volume && iso) {
-    traceRay<true, true, false>(ray, tStart, s, out, stats, nullptr);
-  } else if (s.volume) {
-    traceRay<true, false, false>(ray, tStart, s, out, stats, nullptr);
+    traceRay<true, true, true>(ray, tStart, s, view, out, stats, log);
+  } else if (volume && iso) {
+    traceRay<true, true, false>(ray, tStart, s, view, out, stats, nullptr);
+  } else if (volume) {
+    traceRay<true, false, false>(ray, tStart, s, view, out, stats, nullptr);
   } else if (iso) {
-    traceRay<false, true, false>(ray, tStart, s, out, stats, nullptr);
+    traceRay<false, true, false>(ray, tStart, s, view, out, stats, nullptr);
   } else {
-    traceRay<false, false, false>(ray, tStart, s, out, stats, nullptr);
+    traceRay<false, false, false>(ray, tStart, s, view, out, stats, nullptr);
   }
 }
 
@@ -379,6 +417,13 @@ Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStat
   frame.depth.assign(n, INFINITY);
   frame.normal.assign(n, glm::vec3(0.0f));
   frame.isoId.assign(n, -1);
+  const bool lines = std::any_of(s.isosurfaces.begin(), s.isosurfaces.end(), [](const IsoSpec& i) { return i.pel.enabled; });
+  if (lines) {
+    frame.lineMask.assign(n, 0);
+    frame.lineStrength.assign(n, NAN);
+    frame.lineScaled.assign(n, NAN);
+  }
+  const View view = makeView(camera);
   const int tile = std::max(1, s.tileSize);
   const int tilesX = (W + tile - 1) / tile, tilesY = (H + tile - 1) / tile;
   std::vector<RenderStats> tileStats(size_t(tilesX) * tilesY);
@@ -397,7 +442,7 @@ Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStat
           Ray walk{ray.origin - back * ray.direction, ray.direction};
           PixelOut out;
           ++st.rays;
-          dispatch(walk, back, s, out, st, nullptr);
+          dispatch(walk, back, s, view, out, st, nullptr);
           if (out.stepCap) {
             if (!st.stepCapRays) {
               st.firstStepCapX = x;
@@ -414,6 +459,11 @@ Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStat
             frame.depth[i] = out.depth / static_cast<float>(mesh_.normalization.scale);
             frame.normal[i] = out.normal;
             frame.isoId[i] = out.iso;
+          }
+          if (lines) {
+            frame.lineMask[i] = out.line ? 1 : 0;
+            frame.lineStrength[i] = out.lineStrength;
+            frame.lineScaled[i] = out.lineScaled;
           }
         }
       const int done = tilesDone.fetch_add(1, std::memory_order_relaxed) + 1;
@@ -435,7 +485,7 @@ glm::vec4 Renderer::tracePixel(const Camera& camera, const RenderSettings& s, in
   Ray walk{ray.origin - back * ray.direction, ray.direction};
   PixelOut out;
   RenderStats st;
-  dispatch(walk, back, s, out, st, &steps);
+  dispatch(walk, back, s, makeView(camera), out, st, &steps);
   const glm::vec4 bg = s.background;
   return out.acc + (1.0f - out.acc.a) * glm::vec4(glm::vec3(bg) * bg.a, bg.a);
 }
@@ -463,7 +513,7 @@ Renderer::ChordCheck Renderer::checkChords(const Ray& ray) const {
   s.maxSteps = 1 << 22;
   PixelOut out;
   RenderStats st;
-  traceRay<false, false, false>(ray, 0.0f, s, out, st, nullptr);
+  traceRay<false, false, false>(ray, 0.0f, s, View{}, out, st, nullptr);
   check.walkLength = out.walkLength;
   check.walkSegments = out.segments;
   check.stepCap = out.stepCap;
@@ -485,13 +535,25 @@ Renderer::ChordCheck Renderer::checkChords(const Ray& ray) const {
 RenderSettings makeRenderSettings(const SceneDesc& scene, const Normalization& normalization) {
   RenderSettings s;
   s.volume = scene.render.volume;
+  s.style = scene.render.style;
   s.integrator = scene.render.integrator;
   std::vector<IsosurfaceDesc> isos = scene.isosurfaces;
   if (static_cast<int>(isos.size()) > kMaxIsosurfaces)
     throw InputError(scene.sourceFile + ": at most " + std::to_string(kMaxIsosurfaces) + " isosurfaces");
   // Sorted by value: a segment meets its crossings in value order.
   std::stable_sort(isos.begin(), isos.end(), [](const auto& a, const auto& b) { return a.value < b.value; });
-  for (const IsosurfaceDesc& d : isos) s.isosurfaces.push_back(IsoSpec{d.value, d.color, d.opacity});
+  for (const IsosurfaceDesc& d : isos) {
+    IsoSpec iso{d.value, d.color, d.opacity, {}};
+    iso.pel.enabled = d.pel.enabled;
+    iso.pel.alpha = d.pel.alpha;
+    iso.pel.beta = d.pel.beta;
+    iso.pel.test = d.pel.test;
+    iso.pel.epsilon = d.pel.epsilonOrDefault();
+    iso.pel.color = d.pel.color;
+    iso.pel.opacity = d.pel.opacity;
+    for (const glm::dvec3& p : d.pel.lights) iso.pel.lights.push_back(glm::vec3(normalization.toUnit(p)));
+    s.isosurfaces.push_back(iso);
+  }
   for (const LightDesc& l : scene.lights) {
     LightSpec ls;
     ls.kind = l.kind;

@@ -22,6 +22,7 @@
 #include "core/transfer_function.h"
 #include "mesh/tet_mesh.h"
 #include "render/entry_scene.h"
+#include "render/pel.h"
 
 namespace photic {
 
@@ -29,6 +30,7 @@ struct IsoSpec {
   float value = 0;
   glm::vec3 color{1.0f};
   float opacity = 1.0f;
+  PelSpec pel;
 };
 
 struct LightSpec {
@@ -41,6 +43,7 @@ struct LightSpec {
 // Everything a frame needs besides the camera, in unit-cube coordinates.
 struct RenderSettings {
   bool volume = true;
+  RenderStyle style = RenderStyle::Shaded;
   Integrator integrator = Integrator::Table;
   std::vector<IsoSpec> isosurfaces;  // at most kMaxIsosurfaces
   std::vector<LightSpec> lights;
@@ -64,6 +67,7 @@ struct RenderStats {
   uint64_t ambiguousExits = 0;   // degenerate exit choices (ray exactly through an edge/vertex)
   uint64_t earlyTerminated = 0;
   uint64_t stepCapRays = 0;      // rays stopped by the step cap (a bug: see firstStepCapPixel)
+  PelStats pel;                  // photic extremum line work
   int firstStepCapX = -1, firstStepCapY = -1;
   uint32_t firstStepCapTet = kBoundary;
   double seconds = 0;
@@ -77,6 +81,11 @@ struct Frame {
   std::vector<float> depth;       // distance from the eye to the first isosurface hit, data units; +inf if none
   std::vector<glm::vec3> normal;  // unit normal at that hit (facing the viewer); 0 if none
   std::vector<int32_t> isoId;     // index of that isosurface; -1 if none
+  // Photic extremum lines, at the first hit of an isosurface with lines on that the test ran
+  // at; empty when no isosurface has lines. Mask 1 on a line, 0 elsewhere; strength and scaled
+  // (docs/pel.md) NaN where the test did not run.
+  std::vector<uint8_t> lineMask;
+  std::vector<float> lineStrength, lineScaled;
 };
 
 // One step of a traced ray, for `photic render --pixel`.
@@ -117,11 +126,22 @@ class Renderer {
 
  private:
   struct PixelOut;
+  // What the PEL test needs of the camera: the light at the eye and the pixel size at a point.
+  struct View {
+    glm::vec3 eye{0.0f};
+    bool orthographic = false;
+    float pixelSize = 0.0f;  // perspective: per unit distance from the eye; orthographic: constant
+    float pixelSizeAt(const glm::vec3& x) const { return orthographic ? pixelSize : pixelSize * glm::length(x - eye); }
+  };
+  static View makeView(const Camera& camera);
   template <bool kVolume, bool kIso, bool kLog>
-  void traceRay(const Ray& ray, float tStart, const RenderSettings& s, PixelOut& out, RenderStats& stats,
-                std::vector<TraceStep>* log) const;
-  void dispatch(const Ray& ray, float tStart, const RenderSettings& s, PixelOut& out, RenderStats& stats,
-                std::vector<TraceStep>* log) const;
+  void traceRay(const Ray& ray, float tStart, const RenderSettings& s, const View& view, PixelOut& out,
+                RenderStats& stats, std::vector<TraceStep>* log) const;
+  void dispatch(const Ray& ray, float tStart, const RenderSettings& s, const View& view, PixelOut& out,
+                RenderStats& stats, std::vector<TraceStep>* log) const;
+  // An isosurface crossing: the line test, the surface and its first-hit layers.
+  void isoHit(const RenderSettings& s, const View& view, const IsoSpec& iso, uint32_t tet, const glm::vec3& x,
+              const glm::vec3& n, const glm::vec3& d, float depth, PixelOut& out, RenderStats& stats) const;
   float startDistance(const Ray& ray) const;
   double facePlaneT(const Ray& ray, uint32_t faceCode) const;
   float boundaryT(const glm::vec3& origin, const glm::vec3& direction, uint32_t faceCode, float fallback) const;
@@ -132,6 +152,7 @@ class Renderer {
   std::vector<glm::vec4> vertices_;  // (position, scalar) per vertex, 16 bytes
   const PreIntegrator& pre_;
   EntryScene entry_;
+  PelDetector pel_;
   glm::vec3 boundsLo_, boundsHi_;
 };
 

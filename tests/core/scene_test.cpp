@@ -609,7 +609,7 @@ TEST(SceneRoundTrip, ExactFloatsAndDoubles) {
                                {std::nextafter(1.0f, 2.0f), {1.0f / 3.0f, 0.0f, 1.0f}, 1e-30f}};
   s.transferFunction.range = glm::vec2(-0.1f, 7.25f);
   s.transferFunction.opacity = {{0.0f, 0.0f}, {0.7f, 12.5f}};
-  s.isosurfaces = {IsosurfaceDesc{0.1f, {0.3f, 0.6f, 0.9f}, 0.33f}};
+  s.isosurfaces = {IsosurfaceDesc{0.1f, {0.3f, 0.6f, 0.9f}, 0.33f, {}}};
   s.camera.position = glm::dvec3(0.1, 1.0 / 3.0, -1e-300);
   s.camera.fov = 33.333333333333336;
   s.camera.orthoHeight = 1e10;

@@ -76,7 +76,7 @@ TEST(Renderer, SphereIsosurfaceDepthMatchesAnalyticIntersection) {
   Camera cam = test::lookAt(eyeData * scale, 48, 48, 35.0);
   RenderSettings s;
   s.volume = false;
-  s.isosurfaces = {IsoSpec{float(r), glm::vec3(1.0f), 1.0f}};
+  s.isosurfaces = {IsoSpec{float(r), glm::vec3(1.0f), 1.0f, {}}};
   s.lights = {LightSpec{}};
   RenderStats stats;
   Frame f = fx.renderer->render(cam, s, stats);
@@ -105,7 +105,7 @@ TEST(Renderer, OutputIndependentOfThreadCount) {
   RenderFixture fx(test::gridMesh(12, GridSplit::Five, "d", [](const glm::dvec3& p) { return glm::length(p); }), tf);
   Camera cam = test::lookAt({1.2, -1.9, 1.0}, 64, 48, 35.0);
   RenderSettings s;
-  s.isosurfaces = {IsoSpec{0.7f, glm::vec3(0.9f), 0.6f}, IsoSpec{1.1f, glm::vec3(0.5f, 0.5f, 1.0f), 0.4f}};
+  s.isosurfaces = {IsoSpec{0.7f, glm::vec3(0.9f), 0.6f, {}}, IsoSpec{1.1f, glm::vec3(0.5f, 0.5f, 1.0f), 0.4f, {}}};
   s.lights = {LightSpec{}};
   std::vector<Frame> frames;
   for (int threads : {1, 2, 8}) {

@@ -1,0 +1,167 @@
+#include "render/pel.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace photic {
+
+namespace {
+
+// A tangent basis of the unit normal n: u across the axis least aligned with n.
+void tangentBasis(const glm::vec3& n, glm::vec3& u, glm::vec3& v) {
+  const glm::vec3 an = glm::abs(n);
+  const glm::vec3 axis = an.x <= an.y && an.x <= an.z ? glm::vec3(1, 0, 0)
+                         : an.y <= an.z               ? glm::vec3(0, 1, 0)
+                                                      : glm::vec3(0, 0, 1);
+  u = glm::normalize(glm::cross(n, axis));
+  v = glm::cross(n, u);
+}
+
+// I = |n . l| for the unnormalised gradient g at p and a point light.
+float illumination(const glm::vec3& p, const glm::vec3& g, const glm::vec3& light) {
+  const float gl = glm::length(g);
+  const glm::vec3 dl = light - p;
+  const float ll = glm::length(dl);
+  if (!(gl > 0.0f) || !(ll > 0.0f)) return 0.0f;
+  return std::abs(glm::dot(g, dl)) / (gl * ll);
+}
+
+}  // namespace
+
+// The four tangential samples around a centre: +u, -u, +v, -v at distance delta.
+struct PelDetector::Stencil {
+  glm::vec3 u{0.0f}, v{0.0f};
+  float delta = 0.0f;
+  bool inside[4] = {false, false, false, false};
+  glm::vec3 p[4], grad[4];
+};
+
+PelDetector::PelDetector(const TetMesh& mesh, const FieldGradients& gradients) : mesh_(mesh), gradients_(gradients) {}
+
+uint32_t PelDetector::locate(const glm::vec3& p, uint32_t start, glm::vec3& grad, PelStats& stats) const {
+  ++stats.locates;
+  uint32_t t = start, previous = kBoundary;
+  for (int step = 0; step < kPelMaxLocateSteps; ++step) {
+    ++stats.locateSteps;
+    const glm::uvec4 q = mesh_.tets[t];
+    int face = 0;
+    if (mesh_.insphere[t] > 0.0f) {
+      const glm::vec3 l = mesh_.barycentric[t] * (p - mesh_.positions[q[0]]);
+      const float lambda[4] = {1.0f - l.x - l.y - l.z, l.x, l.y, l.z};
+      for (int k = 1; k < 4; ++k)
+        if (lambda[k] < lambda[face]) face = k;
+      // Inclusive, so that a point on a shared face is found from either side.
+      if (lambda[face] >= -1e-6f) {
+        grad = glm::vec3(0.0f);
+        for (int k = 0; k < 4; ++k) grad += std::max(lambda[k], 0.0f) * gradients_.vertexGradient[q[k]];
+        return t;
+      }
+    } else {
+      // A zero-volume tet has no barycentric frame: pass through it by the first face that
+      // does not lead back (its neighbours are where the point can be).
+      for (face = 0; face < 4; ++face) {
+        const uint32_t nb = mesh_.neighbors[faceCode(t, uint32_t(face))];
+        if (nb != kBoundary && codeTet(nb) != previous) break;
+      }
+      if (face == 4) break;
+    }
+    const uint32_t nb = mesh_.neighbors[faceCode(t, uint32_t(face))];
+    if (nb == kBoundary) break;
+    previous = t;
+    t = codeTet(nb);
+  }
+  ++stats.outside;
+  return kBoundary;
+}
+
+void PelDetector::buildStencil(const Sample& c, float alpha, Stencil& st, PelStats& stats) const {
+  const float gl = glm::length(c.grad);
+  const glm::vec3 n = gl > 0.0f ? c.grad / gl : glm::vec3(0, 0, 1);
+  tangentBasis(n, st.u, st.v);
+  float r = mesh_.insphere[c.tet];
+  if (!(r > 0.0f)) {
+    // A hit in a zero-volume tet: take the spacing of its largest neighbour.
+    for (int f = 0; f < 4; ++f) {
+      const uint32_t nb = mesh_.neighbors[faceCode(c.tet, uint32_t(f))];
+      if (nb != kBoundary) r = std::max(r, mesh_.insphere[codeTet(nb)]);
+    }
+  }
+  st.delta = alpha * r;
+  const glm::vec3 dirs[4] = {st.u, -st.u, st.v, -st.v};
+  for (int k = 0; k < 4; ++k) {
+    st.p[k] = c.p + st.delta * dirs[k];
+    st.inside[k] = locate(st.p[k], c.tet, st.grad[k], stats) != kBoundary;
+  }
+}
+
+glm::vec3 PelDetector::illuminationGradient(const Sample& c, const Stencil& st, const glm::vec3& light,
+                                            bool& ok) const {
+  ok = false;
+  if (!(st.delta > 0.0f)) return glm::vec3(0.0f);
+  float I[4];
+  for (int k = 0; k < 4; ++k) I[k] = st.inside[k] ? illumination(st.p[k], st.grad[k], light) : 0.0f;
+  const float I0 = illumination(c.p, c.grad, light);
+  // Central where both samples are inside, one-sided where one is (the paper's rule at the
+  // boundary); a direction with neither counts as flat.
+  auto derivative = [&](int plus, int minus) {
+    if (st.inside[plus] && st.inside[minus]) return (I[plus] - I[minus]) / (2.0f * st.delta);
+    if (st.inside[plus]) return (I[plus] - I0) / st.delta;
+    if (st.inside[minus]) return (I0 - I[minus]) / st.delta;
+    return 0.0f;
+  };
+  ok = st.inside[0] || st.inside[1] || st.inside[2] || st.inside[3];
+  return derivative(0, 1) * st.u + derivative(2, 3) * st.v;
+}
+
+PelResult PelDetector::evaluate(const glm::vec3& x, uint32_t tet, const glm::vec3& eye, float pixelSize,
+                                const PelSpec& spec, PelStats& stats) const {
+  PelResult result;
+  ++stats.evaluations;
+  Sample c;
+  c.p = x;
+  c.tet = locate(x, tet, c.grad, stats);
+  if (c.tet == kBoundary) return result;
+  Stencil st;
+  buildStencil(c, spec.alpha, st, stats);
+  const float gamma = spec.beta * pixelSize;
+  const float scale = kPelReferenceSpacing / gamma;
+  // The side samples x -+ gamma w depend on the light (through w): located per light, each
+  // with its own stencil; the centre's stencil is shared by all lights.
+  const size_t lightCount = 1 + spec.lights.size();
+  bool first = true;
+  for (size_t li = 0; li < lightCount; ++li) {
+    const glm::vec3 light = li == 0 ? eye : spec.lights[li - 1];
+    bool ok = false;
+    const glm::vec3 g1 = illuminationGradient(c, st, light, ok);
+    const float v1 = glm::length(g1);
+    if (!ok || !(v1 > 0.0f)) continue;
+    const glm::vec3 w = g1 / v1;
+    float vmax = -INFINITY;
+    for (float sign : {-1.0f, 1.0f}) {
+      Sample side;
+      side.p = x + sign * gamma * w;
+      side.tet = locate(side.p, c.tet, side.grad, stats);
+      if (side.tet == kBoundary) continue;
+      Stencil sst;
+      buildStencil(side, spec.alpha, sst, stats);
+      bool sideOk = false;
+      const glm::vec3 g = illuminationGradient(side, sst, light, sideOk);
+      if (sideOk) vmax = std::max(vmax, glm::length(g));
+    }
+    if (vmax == -INFINITY) continue;
+    const float strength = v1 - vmax;
+    const float scaled = strength * scale * scale;
+    const float measure = spec.test == PelTest::Paper ? strength : scaled;
+    if (first || measure > (spec.test == PelTest::Paper ? result.strength : result.scaled)) {
+      result.strength = strength;
+      result.scaled = scaled;
+    }
+    first = false;
+    result.valid = true;
+    result.line = result.line || measure > spec.epsilon;
+  }
+  if (result.line) ++stats.lines;
+  return result;
+}
+
+}  // namespace photic
