@@ -154,6 +154,11 @@ struct EnumNames<PelTest> {
       {{PelTest::Scaled, "scaled"}, {PelTest::Paper, "paper"}}};
 };
 template <>
+struct EnumNames<PelSpacing> {
+  static constexpr std::array<std::pair<PelSpacing, std::string_view>, 2> kValues{
+      {{PelSpacing::Smooth, "smooth"}, {PelSpacing::Tet, "tet"}}};
+};
+template <>
 struct EnumNames<RenderStyle> {
   static constexpr std::array<std::pair<RenderStyle, std::string_view>, 2> kValues{
       {{RenderStyle::Shaded, "shaded"}, {RenderStyle::Lines, "lines"}}};
@@ -566,6 +571,8 @@ void fields(Io& io, PelDesc& p) {
   io.field("beta", p.beta, above(0));
   io.field("test", p.test);
   io.field("epsilon", p.epsilon, atLeast(0));
+  io.field("stencil_filter", p.stencilFilter);
+  io.field("spacing", p.spacing);
   io.field("color", p.color, kUnit);
   io.field("opacity", p.opacity, kUnit);
   io.field("lights", p.lights);

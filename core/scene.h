@@ -42,8 +42,12 @@ struct TransferFunctionDesc {
 };
 
 // Which test decides a photic extremum line (docs/pel.md): the paper's v1 - max(v0, v2) > epsilon,
-// or the same strength divided by (gamma / 0.01)^2, which does not change with the image size.
+// or the same strength times (d_ref / d_p)^2, d_p the pixel size, which does not change with
+// the image size.
 enum class PelTest { Scaled, Paper };
+// The radius r in delta = alpha r: the insphere radius of the tet containing the point (the
+// paper), or its smooth blend over the vertices' mean insphere radii (the default).
+enum class PelSpacing { Smooth, Tet };
 
 // Photic extremum lines on one isosurface (docs/pel.md).
 struct PelDesc {
@@ -52,13 +56,15 @@ struct PelDesc {
   float beta = 3.0f;   // maximum-check spacing gamma = beta * pixel size at the hit
   PelTest test = PelTest::Scaled;
   std::optional<float> epsilon;  // default: kPelDefaultEpsilonScaled or kPelDefaultEpsilonPaper
+  bool stencilFilter = true;     // drop maxima finer than the derivative stencil (docs/pel.md)
+  PelSpacing spacing = PelSpacing::Smooth;
   glm::vec3 color{0.0f};
   float opacity = 1.0f;
   std::vector<glm::dvec3> lights;  // auxiliary point lights (data coords), united with the eye light
   float epsilonOrDefault() const;
 };
 constexpr float kPelDefaultEpsilonPaper = 0.65f;  // the paper's value for its torso
-constexpr float kPelDefaultEpsilonScaled = 0.1f;  // calibrated on the torso and a bumpy sphere (docs/pel.md)
+constexpr float kPelDefaultEpsilonScaled = 0.05f;  // calibrated on the torso and a bumpy sphere (docs/pel.md)
 
 struct IsosurfaceDesc {
   float value = 0.0f;

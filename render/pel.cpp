@@ -36,9 +36,20 @@ struct PelDetector::Stencil {
   glm::vec3 p[4], grad[4];
 };
 
-PelDetector::PelDetector(const TetMesh& mesh, const FieldGradients& gradients) : mesh_(mesh), gradients_(gradients) {}
+PelDetector::PelDetector(const TetMesh& mesh, const FieldGradients& gradients) : mesh_(mesh), gradients_(gradients) {
+  vertexRadius_.assign(mesh.vertexCount(), 0.0f);
+  std::vector<uint32_t> n(mesh.vertexCount(), 0);
+  for (size_t t = 0; t < mesh.tetCount(); ++t)
+    for (int k = 0; k < 4; ++k) {
+      vertexRadius_[mesh.tets[t][k]] += mesh.insphere[t];
+      ++n[mesh.tets[t][k]];
+    }
+  for (size_t v = 0; v < n.size(); ++v)
+    if (n[v]) vertexRadius_[v] /= float(n[v]);
+}
 
-uint32_t PelDetector::locate(const glm::vec3& p, uint32_t start, glm::vec3& grad, PelStats& stats) const {
+uint32_t PelDetector::locate(const glm::vec3& p, uint32_t start, glm::vec3& grad, PelStats& stats,
+                             float* radius) const {
   ++stats.locates;
   uint32_t t = start, previous = kBoundary;
   for (int step = 0; step < kPelMaxLocateSteps; ++step) {
@@ -54,6 +65,10 @@ uint32_t PelDetector::locate(const glm::vec3& p, uint32_t start, glm::vec3& grad
       if (lambda[face] >= -1e-6f) {
         grad = glm::vec3(0.0f);
         for (int k = 0; k < 4; ++k) grad += std::max(lambda[k], 0.0f) * gradients_.vertexGradient[q[k]];
+        if (radius) {
+          *radius = 0.0f;
+          for (int k = 0; k < 4; ++k) *radius += std::max(lambda[k], 0.0f) * vertexRadius_[q[k]];
+        }
         return t;
       }
     } else {
@@ -74,11 +89,11 @@ uint32_t PelDetector::locate(const glm::vec3& p, uint32_t start, glm::vec3& grad
   return kBoundary;
 }
 
-void PelDetector::buildStencil(const Sample& c, float alpha, Stencil& st, PelStats& stats) const {
+void PelDetector::buildStencil(const Sample& c, const PelSpec& spec, Stencil& st, PelStats& stats) const {
   const float gl = glm::length(c.grad);
   const glm::vec3 n = gl > 0.0f ? c.grad / gl : glm::vec3(0, 0, 1);
   tangentBasis(n, st.u, st.v);
-  float r = mesh_.insphere[c.tet];
+  float r = spec.spacing == PelSpacing::Smooth ? c.radius : mesh_.insphere[c.tet];
   if (!(r > 0.0f)) {
     // A hit in a zero-volume tet: take the spacing of its largest neighbour.
     for (int f = 0; f < 4; ++f) {
@@ -86,7 +101,7 @@ void PelDetector::buildStencil(const Sample& c, float alpha, Stencil& st, PelSta
       if (nb != kBoundary) r = std::max(r, mesh_.insphere[codeTet(nb)]);
     }
   }
-  st.delta = alpha * r;
+  st.delta = spec.alpha * r;
   const glm::vec3 dirs[4] = {st.u, -st.u, st.v, -st.v};
   for (int k = 0; k < 4; ++k) {
     st.p[k] = c.p + st.delta * dirs[k];
@@ -119,12 +134,12 @@ PelResult PelDetector::evaluate(const glm::vec3& x, uint32_t tet, const glm::vec
   ++stats.evaluations;
   Sample c;
   c.p = x;
-  c.tet = locate(x, tet, c.grad, stats);
+  c.tet = locate(x, tet, c.grad, stats, &c.radius);
   if (c.tet == kBoundary) return result;
   Stencil st;
-  buildStencil(c, spec.alpha, st, stats);
+  buildStencil(c, spec, st, stats);
   const float gamma = spec.beta * pixelSize;
-  const float scale = kPelReferenceSpacing / gamma;
+  const float scale = kPelReferencePixel / pixelSize;
   // The side samples x -+ gamma w depend on the light (through w): located per light, each
   // with its own stencil; the centre's stencil is shared by all lights.
   const size_t lightCount = 1 + spec.lights.size();
@@ -136,18 +151,23 @@ PelResult PelDetector::evaluate(const glm::vec3& x, uint32_t tet, const glm::vec
     const float v1 = glm::length(g1);
     if (!ok || !(v1 > 0.0f)) continue;
     const glm::vec3 w = g1 / v1;
-    float vmax = -INFINITY;
-    for (float sign : {-1.0f, 1.0f}) {
-      Sample side;
-      side.p = x + sign * gamma * w;
-      side.tet = locate(side.p, c.tet, side.grad, stats);
-      if (side.tet == kBoundary) continue;
-      Stencil sst;
-      buildStencil(side, spec.alpha, sst, stats);
-      bool sideOk = false;
-      const glm::vec3 g = illuminationGradient(side, sst, light, sideOk);
-      if (sideOk) vmax = std::max(vmax, glm::length(g));
-    }
+    // |grad I| at x -+ d w; -inf where neither side is inside the mesh.
+    auto sideMax = [&](float d) {
+      float vmax = -INFINITY;
+      for (float sign : {-1.0f, 1.0f}) {
+        Sample side;
+        side.p = x + sign * d * w;
+        side.tet = locate(side.p, c.tet, side.grad, stats, &side.radius);
+        if (side.tet == kBoundary) continue;
+        Stencil sst;
+        buildStencil(side, spec, sst, stats);
+        bool sideOk = false;
+        const glm::vec3 g = illuminationGradient(side, sst, light, sideOk);
+        if (sideOk) vmax = std::max(vmax, glm::length(g));
+      }
+      return vmax;
+    };
+    const float vmax = sideMax(gamma);
     if (vmax == -INFINITY) continue;
     const float strength = v1 - vmax;
     const float scaled = strength * scale * scale;
@@ -158,7 +178,9 @@ PelResult PelDetector::evaluate(const glm::vec3& x, uint32_t tet, const glm::vec
     }
     first = false;
     result.valid = true;
-    result.line = result.line || measure > spec.epsilon;
+    // Costs two more gradients, spent only where the line test passed.
+    if (!result.line && measure > spec.epsilon)
+      result.line = !(spec.stencilFilter && gamma < st.delta && sideMax(st.delta) > v1);
   }
   if (result.line) ++stats.lines;
   return result;

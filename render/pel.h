@@ -7,11 +7,13 @@
 //   I(p)   = |n(p) . l(p)|, n the normalised barycentric blend of the Green-Gauss vertex
 //            gradients of the tet containing p, l the unit vector from p to the light;
 //   grad I = tangential central differences at p +- delta u, p +- delta v, (u, v) a tangent
-//            basis of n(p), delta = alpha * insphere radius of the tet containing p; one-sided
-//            where a sample point lies outside the mesh;
+//            basis of n(p), delta = alpha * r(p); one-sided where a sample point lies outside
+//            the mesh. r(p): the insphere radius of the tet containing p (the paper, spacing
+//            "tet"), or by default ("smooth") the barycentric blend at p of the vertices' mean
+//            insphere radii, which does not jump from tet to tet on irregular meshes;
 //   w = grad I(x) / |grad I(x)|, v0 = |grad I(x - gamma w)|, v1 = |grad I(x)|,
 //   v2 = |grad I(x + gamma w)|, gamma = beta * d_p, d_p the pixel size at x;
-//   strength = v1 - max(v0, v2); scaled = strength / (gamma / kPelReferenceSpacing)^2.
+//   strength = v1 - max(v0, v2); scaled = strength * (kPelReferencePixel / d_p)^2.
 // A line where the chosen measure exceeds epsilon. All lengths in unit-cube coordinates.
 #include <cstdint>
 #include <vector>
@@ -23,8 +25,10 @@
 
 namespace photic {
 
-// The spacing at which `scaled` equals the paper's strength: 1 % of the data's size.
-constexpr float kPelReferenceSpacing = 0.01f;
+// The pixel size at which `scaled` equals the paper's strength: a 512-pixel image across the
+// unit cube. On a smooth line the strength falls as d_p^2 (it is a second difference of
+// |grad I| over gamma = beta d_p), so scaled keeps its value at every image size.
+constexpr float kPelReferencePixel = 1.0f / 512.0f;
 // Point-location walks stop after this many cells (the sample is then treated as outside).
 constexpr int kPelMaxLocateSteps = 64;
 
@@ -33,6 +37,10 @@ struct PelSpec {
   bool enabled = false;
   float alpha = 4.0f, beta = 3.0f, epsilon = kPelDefaultEpsilonScaled;
   PelTest test = PelTest::Scaled;
+  // Beyond the paper: where gamma < delta, also require v1 >= |grad I(x +- delta w)|, so
+  // that maxima finer than the derivative stencil (cell-interface noise) are not lines.
+  bool stencilFilter = true;
+  PelSpacing spacing = PelSpacing::Smooth;
   glm::vec3 color{0.0f};
   float opacity = 1.0f;
   std::vector<glm::vec3> lights;  // auxiliary point lights; the eye light is always used
@@ -58,7 +66,7 @@ struct PelResult {
   bool valid = false;     // false: no gradient of I, or no neighbour sample inside the mesh
   bool line = false;
   float strength = 0.0f;  // v1 - max(v0, v2) (the eye light's, or the largest over the lights)
-  float scaled = 0.0f;    // strength / (gamma / kPelReferenceSpacing)^2
+  float scaled = 0.0f;    // strength * (kPelReferencePixel / d_p)^2
 };
 
 class PelDetector {
@@ -72,20 +80,23 @@ class PelDetector {
 
   // The tet containing p, walking the adjacency from `start` towards the most negative
   // barycentric coordinate; kBoundary when the walk leaves the mesh or runs out of steps.
-  // On success grad is the blended vertex gradient at p.
-  uint32_t locate(const glm::vec3& p, uint32_t start, glm::vec3& grad, PelStats& stats) const;
+  // On success grad is the blended vertex gradient at p, and *radius (when given) the blended
+  // vertex radius.
+  uint32_t locate(const glm::vec3& p, uint32_t start, glm::vec3& grad, PelStats& stats, float* radius = nullptr) const;
 
  private:
   struct Sample {
     uint32_t tet = kBoundary;
     glm::vec3 p{0.0f}, grad{0.0f};
+    float radius = 0.0f;
   };
   struct Stencil;
-  void buildStencil(const Sample& center, float alpha, Stencil& st, PelStats& stats) const;
+  void buildStencil(const Sample& center, const PelSpec& spec, Stencil& st, PelStats& stats) const;
   glm::vec3 illuminationGradient(const Sample& center, const Stencil& st, const glm::vec3& light, bool& ok) const;
 
   const TetMesh& mesh_;
   const FieldGradients& gradients_;
+  std::vector<float> vertexRadius_;  // mean insphere radius of the incident tets
 };
 
 }  // namespace photic

@@ -549,6 +549,8 @@ RenderSettings makeRenderSettings(const SceneDesc& scene, const Normalization& n
     iso.pel.beta = d.pel.beta;
     iso.pel.test = d.pel.test;
     iso.pel.epsilon = d.pel.epsilonOrDefault();
+    iso.pel.stencilFilter = d.pel.stencilFilter;
+    iso.pel.spacing = d.pel.spacing;
     iso.pel.color = d.pel.color;
     iso.pel.opacity = d.pel.opacity;
     for (const glm::dvec3& p : d.pel.lights) iso.pel.lights.push_back(glm::vec3(normalization.toUnit(p)));

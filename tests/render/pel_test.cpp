@@ -1,0 +1,266 @@
+// Photic extremum lines: what the PEL issue asks the ray caster's lines to show, on analytic
+// fields sampled on generated meshes (docs/pel.md).
+#include "render/pel.h"
+
+#include <gtest/gtest.h>
+
+#include <tbb/global_control.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <functional>
+#include <memory>
+
+#include "core/image_compare.h"
+#include "core/scene.h"
+#include "core/scene_camera.h"
+#include "mesh/load.h"
+#include "render/renderer.h"
+
+namespace photic {
+namespace {
+
+// A scene's mesh, prepared once; frames of it with overrides.
+struct Prepared {
+  TetMesh mesh;
+  FieldGradients gradients;
+  explicit Prepared(const std::string& sceneText) {
+    SceneDesc scene = parseSceneText(sceneText, "scene");
+    mesh = loadMesh(scene.mesh);
+    gradients = computeGradients(mesh, mesh.fieldIndex(scene.mesh.field));
+  }
+  Frame render(const std::string& sceneText, const std::vector<std::string>& overrides, RenderStats* statsOut = nullptr) {
+    SceneDesc scene = parseSceneText(sceneText, "scene", overrides);
+    const int field = mesh.fieldIndex(scene.mesh.field);
+    const Field& f = mesh.fields[size_t(field)];
+    PreIntegrator pre(makeTransferFunction(scene.transferFunction, f.minValue, f.maxValue), 64);
+    Renderer renderer(mesh, gradients, field, pre);
+    Camera camera = makeCamera(scene.camera, scene.image, mesh.dataMin, mesh.dataMax, mesh.normalization.center,
+                               mesh.normalization.scale);
+    RenderStats stats;
+    Frame frame = renderer.render(camera, makeRenderSettings(scene, mesh.normalization), stats);
+    if (statsOut) *statsOut = stats;
+    return frame;
+  }
+};
+
+std::string gridScene(const std::string& field, int points, const std::string& camera, const std::string& pel) {
+  return R"({"mesh": {"grid": {"points": [)" + std::to_string(points) + "," + std::to_string(points) + "," +
+         std::to_string(points) + R"(], "fields": [")" + field + R"("]}},
+      "transfer_function": {"opacity": [[-10, 0], [10, 0]]},
+      "isosurfaces": [{"value": 0, "pel": {"enabled": true)" + pel + R"(}}],
+      "camera": )" + camera + R"(,
+      "render": {"style": "lines"},
+      "image": {"width": 256, "height": 256}})";
+}
+
+const std::string kBumpyCamera = R"({"azimuth": 20, "elevation": 25, "fov": 30, "distance": 3.0})";
+
+size_t count(const std::vector<uint8_t>& mask) { return size_t(std::count(mask.begin(), mask.end(), 1)); }
+
+// The mask rotated by quarter turns about the image centre (square images).
+std::vector<uint8_t> rotateQuarter(const std::vector<uint8_t>& m, int n, int turns) {
+  std::vector<uint8_t> out(m.size());
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) {
+      int sx = x, sy = y;
+      for (int t = 0; t < turns; ++t) std::tie(sx, sy) = std::make_pair(sy, n - 1 - sx);
+      out[size_t(y) * n + x] = m[size_t(sy) * n + sx];
+    }
+  return out;
+}
+
+// The mask rotated by an angle about the image centre, nearest pixel.
+std::vector<uint8_t> rotate(const std::vector<uint8_t>& m, int n, double angle) {
+  std::vector<uint8_t> out(m.size(), 0);
+  const double c = std::cos(angle), s = std::sin(angle), h = 0.5 * n;
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) {
+      double dx = x + 0.5 - h, dy = y + 0.5 - h;
+      int sx = int(std::floor(c * dx - s * dy + h)), sy = int(std::floor(s * dx + c * dy + h));
+      if (sx >= 0 && sy >= 0 && sx < n && sy < n) out[size_t(y) * n + x] = m[size_t(sy) * n + sx];
+    }
+  return out;
+}
+
+// Line pixels in connected pieces (8-neighbourhood) of at most `small` pixels.
+size_t fragmentPixels(const std::vector<uint8_t>& m, int w, int h, size_t small) {
+  std::vector<int> seen(m.size(), 0);
+  size_t total = 0;
+  std::vector<int> stack;
+  for (int i = 0; i < w * h; ++i) {
+    if (!m[size_t(i)] || seen[size_t(i)]) continue;
+    size_t size = 0;
+    stack.assign(1, i);
+    seen[size_t(i)] = 1;
+    while (!stack.empty()) {
+      int p = stack.back();
+      stack.pop_back();
+      ++size;
+      int px = p % w, py = p / w;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          int qx = px + dx, qy = py + dy;
+          if (qx < 0 || qy < 0 || qx >= w || qy >= h) continue;
+          int q = qy * w + qx;
+          if (m[size_t(q)] && !seen[size_t(q)]) {
+            seen[size_t(q)] = 1;
+            stack.push_back(q);
+          }
+        }
+    }
+    if (size <= small) total += size;
+  }
+  return total;
+}
+
+TEST(Pel, TorusAlongItsAxisIsRotationallySymmetric) {
+  // The paper's correctness case: a grid torus, six tets per cell, light at the eye. Seen
+  // along its axis the lines (the silhouettes and the rim of the hole) are circles.
+  const std::string scene =
+      gridScene("torus", 48, R"({"position": [0, 0, 3.4], "target": [0, 0, 0], "up": [0, 1, 0], "fov": 30})",
+                R"(, "epsilon": 0.02)");
+  Prepared p(scene);
+  Frame f = p.render(scene, {});
+  const int n = f.width;
+  ASSERT_GT(count(f.lineMask), 500u);
+  for (int turns = 1; turns <= 3; ++turns) {
+    LineScores s = compareLineMasks(f.lineMask, rotateQuarter(f.lineMask, n, turns), n, n);
+    RecordProperty("f1_2px_turn" + std::to_string(turns), std::to_string(s.f1[1]));
+    EXPECT_GE(s.f1[1], 0.9) << turns << " quarter turns";
+  }
+  for (double deg : {30.0, 45.0}) {
+    LineScores s = compareLineMasks(f.lineMask, rotate(f.lineMask, n, deg * M_PI / 180.0), n, n);
+    RecordProperty("f1_2px_" + std::to_string(int(deg)) + "deg", std::to_string(s.f1[1]));
+    EXPECT_GE(s.f1[1], 0.85) << deg << " degrees";
+  }
+}
+
+// OR-pools a mask by an integer factor (a fine line image seen at the coarse size).
+std::vector<uint8_t> pool(const std::vector<uint8_t>& m, int n, int factor) {
+  const int c = n / factor;
+  std::vector<uint8_t> out(size_t(c) * c, 0);
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x)
+      if (m[size_t(y) * n + x]) out[size_t(y / factor) * c + x / factor] = 1;
+  return out;
+}
+
+TEST(Pel, ScaledTestGivesTheSameLinesAtEveryImageSize) {
+  // The paper's strength falls as 1/H^2 on smooth lines, so a fixed epsilon means something
+  // else at each size; the scaled test (the default) does not.
+  const std::string scene = gridScene("bumpy_sphere", 48, kBumpyCamera, "");
+  Prepared p(scene);
+  Frame small = p.render(scene, {"image.width=256", "image.height=256"});
+  Frame large = p.render(scene, {"image.width=1024", "image.height=1024"});
+  const std::vector<uint8_t> pooled = pool(large.lineMask, 1024, 4);
+  LineScores s = compareLineMasks(small.lineMask, pooled, 256, 256);
+  RecordProperty("f1_2px", std::to_string(s.f1[1]));
+  ASSERT_GT(count(small.lineMask), 200u);
+  EXPECT_GE(s.f1[1], 0.7) << "256^2 against 1024^2 pooled by 4";  // measured 0.76
+  // The paper's test at one epsilon: lines at 256^2 mostly vanish at 1024^2.
+  Frame paperSmall = p.render(scene, {"image.width=256", "image.height=256", "isosurfaces.0.pel.test=paper",
+                                      "isosurfaces.0.pel.epsilon=0.2"});
+  Frame paperLarge = p.render(scene, {"image.width=1024", "image.height=1024", "isosurfaces.0.pel.test=paper",
+                                      "isosurfaces.0.pel.epsilon=0.2"});
+  const size_t a = count(paperSmall.lineMask), b = count(pool(paperLarge.lineMask, 1024, 4));
+  RecordProperty("paper_pixels_256", std::to_string(a));
+  RecordProperty("paper_pixels_1024_pooled", std::to_string(b));
+  EXPECT_LT(double(b), 0.5 * double(a));
+}
+
+TEST(Pel, LinesAreFeaturesOfTheFieldNotOfTheMesh) {
+  // The same bumpy sphere on two grid resolutions.
+  const std::string coarse = gridScene("bumpy_sphere", 40, kBumpyCamera, "");
+  const std::string fine = gridScene("bumpy_sphere", 80, kBumpyCamera, "");
+  Frame a = Prepared(coarse).render(coarse, {"image.width=512", "image.height=512"});
+  Frame b = Prepared(fine).render(fine, {"image.width=512", "image.height=512"});
+  LineScores s = compareLineMasks(b.lineMask, a.lineMask, 512, 512);
+  RecordProperty("f1_2px", std::to_string(s.f1[1]));
+  RecordProperty("f1_3px", std::to_string(s.f1[2]));
+  // Measured 0.56 within 2 px and 0.74 within 3 px (README): the staircases of the coarse
+  // grid's lines are mesh artefacts, the lines themselves agree.
+  EXPECT_GE(s.f1[1], 0.5);
+  EXPECT_GE(s.f1[2], 0.65);
+}
+
+TEST(Pel, ParametersHaveTheirDocumentedEffects) {
+  const std::string scene = gridScene("bumpy_sphere", 48, kBumpyCamera, "");
+  Prepared p(scene);
+  auto lines = [&](const std::vector<std::string>& o) { return p.render(scene, o).lineMask; };
+  // beta widens the maximum check: more line pixels.
+  const size_t b1 = count(lines({"isosurfaces.0.pel.beta=1"})), b3 = count(lines({"isosurfaces.0.pel.beta=3"})),
+               b5 = count(lines({"isosurfaces.0.pel.beta=5"}));
+  EXPECT_LT(b1, b3);
+  EXPECT_LT(b3, b5);
+  // epsilon keeps only strong lines: fewer line pixels.
+  const size_t e1 = count(lines({"isosurfaces.0.pel.epsilon=0.1"})),
+               e3 = count(lines({"isosurfaces.0.pel.epsilon=0.3"})),
+               e9 = count(lines({"isosurfaces.0.pel.epsilon=0.9"}));
+  EXPECT_GT(e1, e3);
+  EXPECT_GT(e3, e9);
+  // alpha = 1 differences within a cell or two: cell-interface noise in short fragments.
+  const std::vector<uint8_t> a1 = lines({"isosurfaces.0.pel.alpha=1"}), a4 = lines({"isosurfaces.0.pel.alpha=4"});
+  const size_t f1 = fragmentPixels(a1, 256, 256, 4), f4 = fragmentPixels(a4, 256, 256, 4);
+  RecordProperty("fragments_alpha1", std::to_string(f1));
+  RecordProperty("fragments_alpha4", std::to_string(f4));
+  EXPECT_GT(f1, f4);
+}
+
+TEST(Pel, LinesDoNotDependOnTheThreadCount) {
+  const std::string scene = gridScene("bumpy_sphere", 32, kBumpyCamera, "");
+  Prepared p(scene);
+  Frame one, eight;
+  {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
+    one = p.render(scene, {"render.style=shaded"});
+  }
+  {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, 8);
+    eight = p.render(scene, {"render.style=shaded"});
+  }
+  ASSERT_EQ(one.lineMask, eight.lineMask);
+  ASSERT_EQ(0, std::memcmp(one.color.data(), eight.color.data(), one.color.size() * sizeof(glm::vec4)));
+  ASSERT_EQ(0, std::memcmp(one.lineScaled.data(), eight.lineScaled.data(), one.lineScaled.size() * sizeof(float)));
+}
+
+TEST(Pel, LinesStyleIsLinesOnThePaper) {
+  const std::string scene = gridScene("bumpy_sphere", 32, kBumpyCamera, "");
+  Prepared p(scene);
+  RenderStats stats;
+  Frame f = p.render(scene, {}, &stats);
+  ASSERT_GT(stats.pel.lines, 0u);
+  for (size_t i = 0; i < f.color.size(); ++i) {
+    const glm::vec4 c = f.color[i];
+    if (f.lineMask[i]) EXPECT_EQ(c, glm::vec4(0, 0, 0, 1)) << i;
+    else EXPECT_EQ(c, glm::vec4(1, 1, 1, 1)) << i;
+  }
+  EXPECT_EQ(stats.pel.lines, size_t(count(f.lineMask)));  // opaque surfaces: one test per pixel
+}
+
+TEST(Pel, LocateFindsTheContainingTetAndSaysWhenOutside) {
+  const std::string scene = gridScene("sphere", 9, kBumpyCamera, "");
+  Prepared p(scene);
+  PelDetector pel(p.mesh, p.gradients);
+  PelStats stats;
+  glm::vec3 grad;
+  // From tet 0 to the centre of every tet: found, and the blended gradient there is that of
+  // the tet's own barycentric blend.
+  for (uint32_t t = 0; t < p.mesh.tetCount(); t += 7) {
+    const glm::uvec4 q = p.mesh.tets[t];
+    glm::vec3 c(0.0f), g(0.0f);
+    for (int k = 0; k < 4; ++k) {
+      c += 0.25f * p.mesh.positions[q[k]];
+      g += 0.25f * p.gradients.vertexGradient[q[k]];
+    }
+    uint32_t found = pel.locate(c, 0, grad, stats);
+    ASSERT_EQ(found, t);
+    EXPECT_LT(glm::length(grad - g), 1e-4f * std::max(1.0f, glm::length(g)));
+  }
+  EXPECT_EQ(pel.locate(glm::vec3(0.9f, 0.0f, 0.0f), 0, grad, stats), kBoundary);
+  EXPECT_GT(stats.outside, 0u);
+}
+
+}  // namespace
+}  // namespace photic
