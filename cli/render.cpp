@@ -8,11 +8,10 @@
 #include <unistd.h>
 
 #include "cli/commands.h"
+#include "cli/scene_setup.h"
 #include "core/error.h"
 #include "core/scene.h"
-#include "core/scene_camera.h"
 #include "core/timer.h"
-#include "mesh/load.h"
 #include "render/image_output.h"
 #include "render/renderer.h"
 
@@ -30,14 +29,7 @@ struct RenderArgs {
 void runRender(const RenderArgs& args) {
   Timer total;
   std::vector<std::string> overrides = args.sets;
-  if (!args.size.empty()) {
-    int w = 0, h = 0;
-    char extra = 0;
-    if (std::sscanf(args.size.c_str(), "%dx%d%c", &w, &h, &extra) != 2 || w < 1 || h < 1)
-      throw InputError("--size: expected WxH (e.g. 1024x768), found '" + args.size + "'");
-    overrides.push_back("image.width=" + std::to_string(w));
-    overrides.push_back("image.height=" + std::to_string(h));
-  }
+  appendSizeOverrides(args.size, overrides);
   if (!args.integrator.empty()) overrides.push_back("render.integrator=\"" + args.integrator + "\"");
   SceneDesc scene = parseSceneFile(args.scene, overrides);
   std::string output = args.output.empty() ? scene.output.file : args.output;
@@ -46,22 +38,11 @@ void runRender(const RenderArgs& args) {
   if (args.threads > 0)
     threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, args.threads);
 
-  Timer stage;
-  TetMesh mesh = loadMesh(scene.mesh);
-  const int field = mesh.fieldIndex(scene.mesh.field);
-  const double loadSeconds = stage.seconds();
-  stage.reset();
-  FieldGradients gradients = computeGradients(mesh, field);
-  const double gradientSeconds = stage.seconds();
-  stage.reset();
-  const Field& f = mesh.fields[size_t(field)];
-  PreIntegrator pre(makeTransferFunction(scene.transferFunction, f.minValue, f.maxValue), scene.render.tableSize);
-  const double tableSeconds = stage.seconds();
-  stage.reset();
-  Renderer renderer(mesh, gradients, field, pre);
-  const double embreeSeconds = stage.seconds();
-  Camera camera = makeCamera(scene.camera, scene.image, mesh.dataMin, mesh.dataMax, mesh.normalization.center,
-                             mesh.normalization.scale);
+  std::unique_ptr<PreparedScene> prepared = prepareScene(scene);
+  const TetMesh& mesh = prepared->mesh;
+  const Renderer& renderer = *prepared->renderer;
+  const StageSeconds& times = prepared->times;
+  Camera camera = sceneCamera(scene, mesh);
   RenderSettings settings = makeRenderSettings(scene, mesh.normalization);
 
   if (!args.pixel.empty()) {
@@ -102,7 +83,7 @@ void runRender(const RenderArgs& args) {
   RenderStats stats;
   Frame frame = renderer.render(camera, settings, stats, showProgress ? progress : Renderer::Progress());
   if (shown) std::fprintf(stderr, "\r%60s\r", "");
-  stage.reset();
+  Timer stage;
   ImageMetadata meta;
   meta.sceneJson = sceneToJson(scene);
   writeFrame(output, frame, meta);
@@ -123,10 +104,11 @@ void runRender(const RenderArgs& args) {
                         {"step_cap_rays", stats.stepCapRays},
                         {"threads", threadsUsed},
                         {"times",
-                         {{"load", loadSeconds},
-                          {"gradients", gradientSeconds},
-                          {"table", tableSeconds},
-                          {"embree", embreeSeconds},
+                         {{"load", times.load},
+                          {"gradients", times.gradients},
+                          {"table", times.table},
+                          {"embree", times.embree},
+                          {"first_ray", times.firstRay},
                           {"render", stats.seconds},
                           {"write", writeSeconds},
                           {"total", total.seconds()}}}};
@@ -140,7 +122,7 @@ void runRender(const RenderArgs& args) {
     std::printf("iso hits    %llu; ambiguous exits %llu; early terminated %llu\n", (unsigned long long)stats.isoHits,
                 (unsigned long long)stats.ambiguousExits, (unsigned long long)stats.earlyTerminated);
     std::printf("times       load %.3f s, gradients %.3f s, table %.3f s, embree %.3f s, render %.3f s, write %.3f s\n",
-                loadSeconds, gradientSeconds, tableSeconds, embreeSeconds, stats.seconds, writeSeconds);
+                times.load, times.gradients, times.table, times.embree, stats.seconds, writeSeconds);
   } else if (!args.quiet) {
     std::printf("wrote %s (%dx%d) in %.2f s\n", output.c_str(), camera.width(), camera.height(), total.seconds());
   }

@@ -1,0 +1,54 @@
+#include "cli/scene_setup.h"
+
+#include <cstdio>
+
+#include "core/error.h"
+#include "core/scene_camera.h"
+#include "core/timer.h"
+#include "mesh/load.h"
+
+namespace photic::cli {
+
+void appendSizeOverrides(const std::string& size, std::vector<std::string>& overrides) {
+  if (size.empty()) return;
+  int w = 0, h = 0;
+  char extra = 0;
+  if (std::sscanf(size.c_str(), "%dx%d%c", &w, &h, &extra) != 2 || w < 1 || h < 1)
+    throw InputError("--size: expected WxH (e.g. 1024x768), found '" + size + "'");
+  overrides.push_back("image.width=" + std::to_string(w));
+  overrides.push_back("image.height=" + std::to_string(h));
+}
+
+double PreparedScene::bytesPerTet() const {
+  const double tets = double(mesh.tetCount());
+  if (tets == 0) return 0.0;
+  return (double(renderFootprint(mesh).totalBytes) + double(renderer->entryScene().bytes())) / tets;
+}
+
+std::unique_ptr<PreparedScene> prepareScene(const SceneDesc& scene) {
+  auto p = std::make_unique<PreparedScene>();
+  Timer all, stage;
+  p->mesh = loadMesh(scene.mesh);
+  p->field = p->mesh.fieldIndex(scene.mesh.field);
+  p->times.load = stage.seconds();
+  stage.reset();
+  p->gradients = computeGradients(p->mesh, p->field);
+  p->times.gradients = stage.seconds();
+  stage.reset();
+  const Field& f = p->mesh.fields[size_t(p->field)];
+  p->pre = std::make_unique<PreIntegrator>(makeTransferFunction(scene.transferFunction, f.minValue, f.maxValue),
+                                           scene.render.tableSize);
+  p->times.table = stage.seconds();
+  stage.reset();
+  p->renderer = std::make_unique<Renderer>(p->mesh, p->gradients, p->field, *p->pre);
+  p->times.embree = stage.seconds();
+  p->times.firstRay = all.seconds();
+  return p;
+}
+
+Camera sceneCamera(const SceneDesc& scene, const TetMesh& mesh) {
+  return makeCamera(scene.camera, scene.image, mesh.dataMin, mesh.dataMax, mesh.normalization.center,
+                    mesh.normalization.scale);
+}
+
+}  // namespace photic::cli

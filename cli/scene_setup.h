@@ -1,0 +1,45 @@
+#pragma once
+// What `photic render` and `photic bench` share: the scene with the command line's overrides,
+// and a scene prepared for rendering (mesh, gradients, pre-integration table, Embree scene,
+// camera, settings), with the time of each stage.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/scene.h"
+#include "mesh/tet_mesh.h"
+#include "render/renderer.h"
+
+namespace photic::cli {
+
+// --size WxH as the two overrides image.width and image.height (InputError if malformed).
+void appendSizeOverrides(const std::string& size, std::vector<std::string>& overrides);
+
+struct StageSeconds {
+  double load = 0, gradients = 0, table = 0, embree = 0;
+  double firstRay = 0;  // from opening the mesh to the renderer being ready for the first ray
+};
+
+// The parts of a scene that take time to set up. Not movable: the renderer keeps references.
+struct PreparedScene {
+  TetMesh mesh;
+  int field = 0;
+  FieldGradients gradients;
+  std::unique_ptr<PreIntegrator> pre;
+  std::unique_ptr<Renderer> renderer;
+  StageSeconds times;
+  PreparedScene() = default;
+  PreparedScene(const PreparedScene&) = delete;
+  PreparedScene& operator=(const PreparedScene&) = delete;
+
+  // Bytes resident per tet while rendering: the mesh's arrays, Embree's buffers and the
+  // renderer's own records (Embree's BVH not included).
+  double bytesPerTet() const;
+};
+
+std::unique_ptr<PreparedScene> prepareScene(const SceneDesc& scene);
+
+// The frame's camera and settings for a scene on a prepared mesh.
+Camera sceneCamera(const SceneDesc& scene, const TetMesh& mesh);
+
+}  // namespace photic::cli

@@ -1,0 +1,90 @@
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "test_support.h"
+
+namespace photic {
+namespace {
+
+const char* kBenchScene = R"({
+  "mesh": {"grid": {"points": [10, 10, 10], "fields": ["sphere", "ramp"]}},
+  "transfer_function": {"colormap": "viridis", "opacity": [[-0.6, 0.0], [1.0, 3.0]]},
+  "isosurfaces": [{"value": 0.0, "color": [0.9, 0.5, 0.3]}],
+  "image": {"width": 32, "height": 24}
+})";
+
+std::string writeBenchScene(const std::string& dir) {
+  std::string path = dir + "/scene.json";
+  std::ofstream(path) << kBenchScene;
+  return path;
+}
+
+TEST(BenchCli, JsonHasEveryFieldAndCountsMatchRender) {
+  std::string dir = test::tempDir("bench_cli");
+  std::string scene = writeBenchScene(dir);
+  auto r = test::runPhotic("bench " + scene + " --json --runs 3 --warmup 1 --threads 2 --variant \"plain: \"" +
+                           " --variant \"noiso: render.volume=true; isosurfaces=[]\"" +
+                           " --variant \"small: image.width=16; image.height=12\"");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"scene", "width", "height", "threads", "runs", "warmup", "tets", "rss_bytes_per_tet"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["runs"].get<int>(), 3);
+  EXPECT_EQ(j["threads"].get<int>(), 2);
+  ASSERT_EQ(j["variants"].size(), 3u);
+  for (const auto& v : j["variants"]) {
+    for (const char* key : {"name", "rays", "cell_steps", "iso_hits", "render", "cell_steps_per_second_per_thread",
+                            "stages", "bytes_per_tet", "ratio", "counts_equal_across_runs"})
+      EXPECT_TRUE(v.contains(key)) << key;
+    for (const char* key : {"median", "min", "max", "runs"}) EXPECT_TRUE(v["render"].contains(key)) << key;
+    for (const char* key : {"load", "gradients", "table", "embree", "first_ray"})
+      EXPECT_TRUE(v["stages"].contains(key)) << key;
+    EXPECT_EQ(v["render"]["runs"].size(), 3u);
+    EXPECT_TRUE(v["counts_equal_across_runs"].get<bool>());
+    EXPECT_EQ(v["step_cap_rays"].get<int>(), 0);
+    EXPECT_GT(v["bytes_per_tet"].get<double>(), 0.0);
+  }
+  EXPECT_EQ(j["variants"][0]["name"], "plain");
+  EXPECT_DOUBLE_EQ(j["variants"][0]["ratio"].get<double>(), 1.0);
+  EXPECT_EQ(j["variants"][0]["rays"].get<int>(), 32 * 24);
+  EXPECT_GT(j["variants"][0]["iso_hits"].get<int>(), 0);
+  EXPECT_EQ(j["variants"][1]["iso_hits"].get<int>(), 0);
+  EXPECT_EQ(j["variants"][2]["rays"].get<int>(), 16 * 12);
+
+  // The same counts as one frame of photic render.
+  auto one = test::runPhotic("render " + scene + " -o " + dir + "/a.png --json");
+  ASSERT_EQ(one.exitCode, 0) << one.err;
+  auto rj = nlohmann::json::parse(one.out);
+  for (const char* key : {"rays", "cell_steps", "iso_hits", "entry_queries", "reentries"})
+    EXPECT_EQ(rj[key].get<long long>(), j["variants"][0][key].get<long long>()) << key;
+}
+
+TEST(BenchCli, TextOutputAndSizeFlag) {
+  std::string dir = test::tempDir("bench_cli2");
+  std::string scene = writeBenchScene(dir);
+  auto r = test::runPhotic("bench " + scene + " --runs 1 --warmup 0 --size 8x6");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  for (const char* word : {"cell steps", "median", "M steps/s/thr", "first ray", "bytes/tet"})
+    EXPECT_NE(r.out.find(word), std::string::npos) << word << "\n" << r.out;
+}
+
+TEST(BenchCli, BadVariantExits2BeforeAnyFrame) {
+  std::string dir = test::tempDir("bench_cli3");
+  std::string scene = writeBenchScene(dir);
+  auto r = test::runPhotic("bench " + scene + " --json --variant \"ok: camera.fov=40\" --variant \"bad: camera.fvo=3\"");
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  EXPECT_NE(r.err.find("--variant bad"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("camera.fvo"), std::string::npos) << r.err;
+  r = test::runPhotic("bench " + scene + " --variant \"no colon here\"");
+  EXPECT_EQ(r.exitCode, 2);
+  r = test::runPhotic("bench " + scene + " --runs 0");
+  EXPECT_EQ(r.exitCode, 2);
+  r = test::runPhotic("bench " + scene + " --set camera.fvo=3");
+  EXPECT_EQ(r.exitCode, 2);
+}
+
+}  // namespace
+}  // namespace photic
