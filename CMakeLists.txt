@@ -27,3 +27,8 @@ if(PHOTIC_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# A frame renderer without image output, for callgrind (bench/profile_frame.cpp says why).
+add_executable(photic_profile_frame bench/profile_frame.cpp cli/scene_setup.cpp)
+target_include_directories(photic_profile_frame PRIVATE ${CMAKE_SOURCE_DIR})
+target_link_libraries(photic_profile_frame PRIVATE photic::render photic_warnings)

@@ -22,7 +22,8 @@ void appendSizeOverrides(const std::string& size, std::vector<std::string>& over
 double PreparedScene::bytesPerTet() const {
   const double tets = double(mesh.tetCount());
   if (tets == 0) return 0.0;
-  return (double(renderFootprint(mesh).totalBytes) + double(renderer->entryScene().bytes())) / tets;
+  return (double(renderFootprint(mesh).totalBytes) + double(renderer->entryScene().bytes()) +
+          double(renderer->cellBytes())) / tets;
 }
 
 std::unique_ptr<PreparedScene> prepareScene(const SceneDesc& scene) {

@@ -59,6 +59,12 @@ class PreIntegrator {
   // sb (sb < sf is a ray going down the scalar). length <= 0 gives 0. No allocation, no
   // exceptions: the per-cell call.
   glm::vec4 segment(float sf, float sb, float length) const;
+  // The same along a ray, where each segment starts at the scalar the last one ended at:
+  // piece is pieceOf(sf) on entry (or -1: not known) and pieceOf(sb) on return, so a segment
+  // within one piece of the TF costs two comparisons to classify. Same result as segment().
+  glm::vec4 segment(float sf, float sb, float length, int& piece) const;
+  // The index of the first control point above s (the TF's piece s lies in, 0 and n outside).
+  int pieceOf(float s) const { return upperBound(s); }
   // segment() for the pieces its inline fast path does not take.
   glm::vec4 segmentGeneral(float sf, float sb, float length) const;
   // The same with Psi computed exactly for each piece (reference mode, slower).
@@ -80,6 +86,19 @@ class PreIntegrator {
   TransferFunction tf_;
   int size_;
   std::vector<float> invSpan_;  // invSpan_[i] = 1 / (v[i] - v[i-1]) (i >= 1): no division per cell
+  // Piece i (between points i-1 and i) in one record for the per-cell fast path.
+  struct Piece {
+    float lo, hi;              // the piece holds lo <= s < hi
+    float base, inv;           // C and tau are linear in u = (s - base) * inv
+    float tau0, dtau;          // tau = tau0 + u dtau
+    glm::vec3 c0, dc;          // C = c0 + u dc
+  };
+  // pieces_[i] for 0 <= i <= n: piece i between points i-1 and i; pieces 0 and n are the
+  // constant ends below the first and above the last point (inv = 0).
+  std::vector<Piece> pieces_;
+  // The thin-piece integral of piece p from sf to sb (both inside it), or false when the
+  // segment is too thick for the series.
+  bool thinSegment(const Piece& p, float sf, float sb, float length, glm::vec4& out) const;
   // psi_[j * size_ + i], i from the front tauD, j from the back; node i at
   // w = i / (size_ - 1) with w = 1 - (1 - gamma)^(1/4) = 1 - (1 + tauD)^(-1/4),
   // gamma = tauD / (1 + tauD): gamma warped so that Psi ~ sqrt(1 - gamma) near gamma = 1 is
@@ -126,28 +145,59 @@ inline int PreIntegrator::upperBound(float s) const {
 // The fast path of the per-cell integrator, inline in the walk: a thin segment within one
 // piece of the transfer function (no control point between sf and sb) is integrated here with
 // the series above; everything else goes to segmentGeneral(). Both give the same integral.
-inline glm::vec4 PreIntegrator::segment(float sf, float sb, float length) const {
-  const int i = upperBound(sf);
-  const int n = static_cast<int>(tf_.points().size());
-  if (i > 0 && i < n && length > 0.0f && upperBound(sb) == i) {
-    const TfPoint& p0 = tf_.points()[size_t(i) - 1];
-    const TfPoint& p1 = tf_.points()[size_t(i)];
-    const float inv = invSpan_[size_t(i)];
-    const float uf = (sf - p0.value) * inv, ub = (sb - p0.value) * inv;
-    const float tauF = p0.attenuation + uf * (p1.attenuation - p0.attenuation);
-    const float tauB = p0.attenuation + ub * (p1.attenuation - p0.attenuation);
-    const float a = tauF * length, b = tauB * length;
-    if (a == 0.0f && b == 0.0f) return glm::vec4(0.0f);  // a transparent piece
-    if (a < detail::kThinPiece && b < detail::kThinPiece) {
-      const float x = 0.5f * (a + b);
-      const float alpha = x * (1.0f - x * (0.5f - x * (1.0f / 6.0f - x * (1.0f / 24.0f - x * (1.0f / 120.0f)))));
-      const float zeta = 1.0f - alpha;
-      const float psi = std::min(std::max(detail::thinPsi(a, b), zeta), 1.0f);
-      const glm::vec3 cf = p0.color + uf * (p1.color - p0.color);
-      const glm::vec3 cb = p0.color + ub * (p1.color - p0.color);
-      return glm::vec4(cf * (1.0f - psi) + cb * (psi - zeta), alpha);
+[[gnu::always_inline]] inline bool PreIntegrator::thinSegment(const Piece& p, float sf, float sb, float length,
+                                                                glm::vec4& out) const {
+  const float uf = (sf - p.base) * p.inv, ub = (sb - p.base) * p.inv;
+  const float tauF = p.tau0 + uf * p.dtau;
+  const float tauB = p.tau0 + ub * p.dtau;
+  const float a = tauF * length, b = tauB * length;
+  if (a == 0.0f && b == 0.0f) {  // a transparent piece
+    out = glm::vec4(0.0f);
+    return true;
+  }
+  if (!(a < detail::kThinPiece && b < detail::kThinPiece)) return false;
+  const float x = 0.5f * (a + b);
+  const float alpha = x * (1.0f - x * (0.5f - x * (1.0f / 6.0f - x * (1.0f / 24.0f - x * (1.0f / 120.0f)))));
+  const float zeta = 1.0f - alpha;
+  const float psi = std::min(std::max(detail::thinPsi(a, b), zeta), 1.0f);
+  const glm::vec3 cf = p.c0 + uf * p.dc;
+  const glm::vec3 cb = p.c0 + ub * p.dc;
+  out = glm::vec4(cf * (1.0f - psi) + cb * (psi - zeta), alpha);
+  return true;
+}
+
+[[gnu::always_inline]] inline glm::vec4 PreIntegrator::segment(float sf, float sb, float length) const {
+  int piece = -1;
+  return segment(sf, sb, length, piece);
+}
+
+[[gnu::always_inline]] inline glm::vec4 PreIntegrator::segment(float sf, float sb, float length, int& piece) const {
+  const int i = piece >= 0 ? piece : upperBound(sf);
+  const Piece& p = pieces_[size_t(i)];
+  glm::vec4 out;
+  if (sb >= p.lo && sb < p.hi) {  // pieceOf(sb) == i: one piece
+    piece = i;
+    if (length > 0.0f && thinSegment(p, sf, sb, length, out)) return out;
+    return segmentGeneral(sf, sb, length);
+  }
+  // Into the next piece up or down (one control point crossed, the common case after one
+  // piece): split there, each part by the series when thin.
+  const bool up = sb >= p.hi;
+  const int j = up ? i + 1 : i - 1;
+  if (j >= 0 && j < static_cast<int>(pieces_.size())) {
+    const Piece& q = pieces_[size_t(j)];
+    if (sb >= q.lo && sb < q.hi) {
+      piece = j;
+      const float split = up ? p.hi : p.lo;
+      const float d0 = length * ((split - sf) / (sb - sf)), d1 = length - d0;
+      glm::vec4 front, back;
+      if (length > 0.0f && d0 > 0.0f && d1 > 0.0f && thinSegment(p, sf, split, d0, front) &&
+          thinSegment(q, split, sb, d1, back))
+        return front + (1.0f - front.a) * back;
+      return segmentGeneral(sf, sb, length);
     }
   }
+  piece = upperBound(sb);
   return segmentGeneral(sf, sb, length);
 }
 

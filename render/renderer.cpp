@@ -159,6 +159,10 @@ Renderer::Renderer(const TetMesh& mesh, const FieldGradients& gradients, int fie
   // Position and value side by side: one cache line per vertex the walk visits.
   vertices_.resize(mesh.vertexCount());
   for (size_t v = 0; v < vertices_.size(); ++v) vertices_[v] = glm::vec4(mesh.positions[v], scalar_[v]);
+  cells_.resize(mesh.tetCount());
+  for (size_t t = 0; t < cells_.size(); ++t)
+    cells_[t] = WalkCell{mesh.tets[t], glm::uvec4(mesh.neighbors[4 * t], mesh.neighbors[4 * t + 1],
+                                                  mesh.neighbors[4 * t + 2], mesh.neighbors[4 * t + 3])};
   boundsLo_ = glm::vec3(INFINITY);
   boundsHi_ = glm::vec3(-INFINITY);
   for (const glm::vec3& p : mesh.positions) {
@@ -182,6 +186,20 @@ float Renderer::startDistance(const Ray& ray) const {
   return back + 1e-3f;
 }
 
+void Renderer::isoHit(const RenderSettings& s, const IsoHit& h, glm::vec4& acc, PixelOut& out) const {
+  const IsoSpec& iso = s.isosurfaces[size_t(h.iso)];
+  const float gl = glm::length(h.gradient);
+  const glm::vec3 n = gl > 0 ? h.gradient / gl : -h.direction;
+  const glm::vec3 hitPoint = h.origin + h.t * h.direction;
+  const glm::vec3 rgb = shade(s, iso, n, hitPoint, h.direction);
+  composite(acc, glm::vec4(rgb * iso.opacity, iso.opacity));
+  if (out.iso < 0) {
+    out.iso = h.iso;
+    out.depth = h.t - h.tStart;
+    out.normal = glm::dot(n, h.direction) > 0 ? -n : n;
+  }
+}
+
 template <bool kVolume, bool kIso, bool kLog>
 void Renderer::traceRay(const Ray& ray, float tStart, const RenderSettings& s, PixelOut& out, RenderStats& stats,
                         std::vector<TraceStep>* log) const {
@@ -196,157 +214,170 @@ void Renderer::traceRay(const Ray& ray, float tStart, const RenderSettings& s, P
   const RayFrame frame(Ray{ray.origin + hit.t * ray.direction, ray.direction});
   tStart -= hit.t;
   hit.t = 0.0f;
+  const WalkCell* const cells = cells_.data();
+  const glm::vec4* const vertices = vertices_.data();
+  const float earlyTermination = s.earlyTermination;
+  const bool table = s.integrator == Integrator::Table;
+  // Counters and the colour live in registers for the walk; written back once at the end.
+  glm::vec4 acc = out.acc;
+  uint64_t cellSteps = 0, behindEye = 0, ambiguous = 0;
 
-  // The walk carries the entry face (a, b, c), in the order whose normal points out of the
-  // current tet, so that each step loads and projects only the tet's fourth vertex.
+  // The entry face as a ring r[0], r[1], r[2] in the order whose normal points out of the
+  // current tet, with e[k] = D(r[k] -> r[k+1]), where D(a -> b) = a.x b.y - a.y b.x is the
+  // value of edge a -> b (D(b -> a) is exactly -D(a -> b): the same two products). Each step
+  // loads and projects only the tet's fourth vertex v, computes D(v -> r[k]), and the exit
+  // face (v, x, y) replaces the one ring vertex it lacks by v: the ring stays in order.
+  RayVertex r[3];
+  float e[3];
   uint32_t tet = codeTet(hit.faceCode);
   int entryFace = static_cast<int>(codeFace(hit.faceCode));
-  RayVertex a, b, c;
   float w[3], tIn, sIn;
   auto enterFace = [&]() {
-    const glm::uvec4 q = mesh_.tets[tet];
+    const glm::uvec4 q = cells[tet].vertex;
     const auto& fv = kFaceVertices[entryFace];
-    a = loadVertex(vertices_.data(), frame, q[fv[0]]);
-    b = loadVertex(vertices_.data(), frame, q[fv[1]]);
-    c = loadVertex(vertices_.data(), frame, q[fv[2]]);
+    for (int k = 0; k < 3; ++k) r[k] = loadVertex(vertices, frame, q[fv[k]]);
+    for (int k = 0; k < 3; ++k) e[k] = side(r[k], r[(k + 1) % 3]).value;
     // Entering: the outward edges are negative; their negatives weigh the entry point.
-    crossing(a, b, c, -side(a, b).value, -side(b, c).value, -side(c, a).value, w, tIn, sIn);
+    crossing(r[0], r[1], r[2], -e[0], -e[1], -e[2], w, tIn, sIn);
     tIn = boundaryT(frame.o, frame.d, faceCode(tet, uint32_t(entryFace)), tIn);
   };
   enterFace();
   FacePoint pIn, pOut;
-  if constexpr (kIso) pIn.set(a, b, c, w);
+  if constexpr (kIso) pIn.set(r[0], r[1], r[2], w);
   float chordStart = tIn;
   bool reentry = false;
   int steps = 0;
+  int piece = -1;  // the TF piece of sIn when known (pre_.segment carries it along the ray)
 
   while (true) {
     if (++steps > s.maxSteps) {
       out.stepCap = true;
       out.stepCapTet = tet;
-      return;
+      break;
     }
-    const glm::uvec4 q = mesh_.tets[tet];
-    const RayVertex v = loadVertex(vertices_.data(), frame, q[entryFace]);
-    // The exit face is one of (v,b,a), (v,c,b), (v,a,c): the faces opposite c, a, b.
-    const Edge ea = side(v, a), eb = side(v, b), ec = side(v, c);
-    // Exit face (v, x, y), outward, and `opposite`, the entry vertex it lacks, chosen by the
-    // three signs through a table (the signs are random along a ray: no branches).
-    //   case 0: (v, b, a), opposite c, when v->b positive and v->a not;
-    //   case 1: (v, c, b), opposite a, when v->c positive and v->b not;
-    //   case 2: (v, a, c), opposite b, when v->a positive and v->c not.
+    const WalkCell& cell = cells[tet];
+    const glm::uvec4 q = cell.vertex;
+    const RayVertex v = loadVertex(vertices, frame, q[entryFace]);
+    // d[k] = D(v -> r[k]); its side is positive when the canonical edge (lower global index
+    // first) has a value >= 0: for v first, d >= 0; for r[k] first, not -d >= 0.
+    float d[3];
+    int signs = 0;
+    for (int k = 0; k < 3; ++k) {
+      d[k] = v.p.x * r[k].p.y - v.p.y * r[k].p.x;
+      const bool positive = v.id < r[k].id ? d[k] >= 0.0f : !(d[k] <= 0.0f);
+      signs |= int(positive) << k;
+    }
+    // Exit face (v, x, y), outward, x = r[which+1], y = r[which], and the ring vertex it lacks
+    // r[which+2] (indices mod 3), chosen by the three signs through a table (the signs are
+    // random along a ray: no branches):
+    //   case 0: (v, r1, r0) when v->r1 positive and v->r0 not;
+    //   case 1: (v, r2, r1) when v->r2 positive and v->r1 not;
+    //   case 2: (v, r0, r2) when v->r0 positive and v->r2 not.
     static constexpr int8_t kCase[8] = {-1, 2, 0, 2, 1, 1, 0, -1};
-    int which = kCase[int(ea.positive) | int(eb.positive) << 1 | int(ec.positive) << 2];
+    int which = kCase[signs];
     if (which < 0) {
       // All three on one side: a ray exactly through a vertex or along an edge, where the
       // tie rule cannot decide. Take the face the ray passes most inside of.
-      ++stats.ambiguousExits;
-      float sb = std::min(eb.value, -ea.value), sc = std::min(ec.value, -eb.value), sa = std::min(ea.value, -ec.value);
+      ++ambiguous;
+      const float sb = std::min(d[1], -d[0]), sc = std::min(d[2], -d[1]), sa = std::min(d[0], -d[2]);
       which = (sb >= sc && sb >= sa) ? 0 : (sc >= sa ? 1 : 2);
     }
-    const RayVertex* ring[3] = {&a, &b, &c};
-    const Edge edges[3] = {ea, eb, ec};
-    // case k uses x = ring[k+1], y = ring[k], opposite = ring[k+2] (indices mod 3).
-    const int ix = which == 2 ? 0 : which + 1, iy = which, io = which == 0 ? 2 : which - 1;
-    const RayVertex x = *ring[ix], y = *ring[iy], opposite = *ring[io];
-    const Edge ex = edges[ix], ey = edges[iy];
-    const int exitFace = localIndex(q, opposite.id);
+    static constexpr int8_t kNext[3] = {1, 2, 0}, kPrev[3] = {2, 0, 1};
+    const int ix = kNext[which], iy = which, io = kPrev[which];
+    const int exitFace = localIndex(q, r[io].id);
     const uint32_t code = faceCode(tet, static_cast<uint32_t>(exitFace));
-    const uint32_t nb = mesh_.neighbors[code];
+    const uint32_t nb = cell.neighbor[exitFace];
     float tOut, sOut;
-    // Outward edges of (v, x, y): v->x is ex, x->y is the entry edge reversed, y->v is -ey.
-    crossing(v, x, y, ex.value, side(x, y).value, -ey.value, w, tOut, sOut);
+    // Outward edges of (v, x, y): v->x is d[ix], x->y is -e[iy], y->v is -d[iy].
+    crossing(v, r[ix], r[iy], d[ix], -e[iy], -d[iy], w, tOut, sOut);
     if (nb == kBoundary) tOut = boundaryT(frame.o, frame.d, code, tOut);
     tOut = std::max(tOut, tIn);
-    if constexpr (kIso) pOut.set(v, x, y, w);
+    if constexpr (kIso) pOut.set(v, r[ix], r[iy], w);
     if constexpr (kLog)
       log->push_back(TraceStep{tet, entryFace, exitFace, tIn - tStart, tOut - tStart, sIn, sOut, reentry});
     reentry = false;
 
     if (tOut <= tStart) {
-      ++stats.behindEyeSteps;
+      ++behindEye;
+      piece = -1;
     } else {
-      ++stats.cellSteps;
+      ++cellSteps;
       // Clip the segment to start at the eye.
       float ta = tIn, sa = sIn, fa = 0.0f;  // where the part still to integrate starts
       if (ta < tStart) {
         fa = (tStart - tIn) / (tOut - tIn);
         sa = sIn + fa * (sOut - sIn);
         ta = tStart;
+        piece = -1;
       }
       out.walkLength += double(tOut) - double(ta);
       ++out.segments;
       if constexpr (kIso) {
         // Isosurface crossings in this segment, in ray order; (s >= value) decides the side,
         // so a vertex exactly at the isovalue is crossed once.
-        float segLen = tOut - tIn;
+        const float segLen = tOut - tIn;
         const bool up = sOut > sa;
-        for (int k = 0; k < isoCount && out.acc.a < s.earlyTermination; ++k) {
-          const IsoSpec& iso = s.isosurfaces[up ? k : isoCount - 1 - k];
-          if ((sa >= iso.value) == (sOut >= iso.value)) continue;
-          float f = (iso.value - sIn) / (sOut - sIn);
-          f = std::clamp(f, fa, 1.0f);
-          float tHit = tIn + f * segLen;
-          if constexpr (kVolume) {
-            composite(out.acc, s.integrator == Integrator::Table ? pre_.segment(sa, iso.value, tHit - ta)
-                                                                 : pre_.segmentExact(sa, iso.value, tHit - ta));
-          }
+        for (int k = 0; k < isoCount && acc.a < earlyTermination; ++k) {
+          const int isoIndex = up ? k : isoCount - 1 - k;
+          const float value = s.isosurfaces[size_t(isoIndex)].value;
+          if ((sa >= value) == (sOut >= value)) continue;
+          const float f = std::clamp((value - sIn) / (sOut - sIn), fa, 1.0f);
+          const float tHit = tIn + f * segLen;
+          if constexpr (kVolume)
+            composite(acc, table ? pre_.segment(sa, value, tHit - ta) : pre_.segmentExact(sa, value, tHit - ta));
           glm::vec3 grad(0.0f);
           for (int k2 = 0; k2 < 3; ++k2) {
             grad += (1.0f - f) * pIn.w[k2] * gradients_.vertexGradient[pIn.g[k2]];
             grad += f * pOut.w[k2] * gradients_.vertexGradient[pOut.g[k2]];
           }
-          float gl = glm::length(grad);
-          glm::vec3 n = gl > 0 ? grad / gl : -frame.d;
-          glm::vec3 hitPoint = frame.o + tHit * frame.d;
-          glm::vec3 rgb = shade(s, iso, n, hitPoint, frame.d);
-          composite(out.acc, glm::vec4(rgb * iso.opacity, iso.opacity));
+          isoHit(s, IsoHit{tet, isoIndex, tHit, grad, frame.o, frame.u, frame.v, frame.d, tStart}, acc, out);
           ++stats.isoHits;
-          if (out.iso < 0) {
-            out.iso = static_cast<int>(&iso - s.isosurfaces.data());
-            out.depth = tHit - tStart;
-            out.normal = glm::dot(n, frame.d) > 0 ? -n : n;
-          }
           ta = tHit;
-          sa = iso.value;
+          sa = value;
+          piece = -1;
         }
       }
       if constexpr (kVolume) {
-        if (out.acc.a < s.earlyTermination)
-          composite(out.acc, s.integrator == Integrator::Table ? pre_.segment(sa, sOut, tOut - ta)
-                                                               : pre_.segmentExact(sa, sOut, tOut - ta));
+        if (acc.a < earlyTermination)
+          composite(acc, table ? pre_.segment(sa, sOut, tOut - ta, piece) : pre_.segmentExact(sa, sOut, tOut - ta));
       }
-      if (out.acc.a >= s.earlyTermination) {
+      if (acc.a >= earlyTermination) {
         ++stats.earlyTerminated;
-        return;
+        break;
       }
     }
 
     if (nb == kBoundary) {
       // Left the mesh: Embree finds where the ray enters again (cavities, holes, seams).
       ++stats.entryQueries;
-      float tNear = std::max({tOut - 1e-5f, chordStart + 1e-7f, 0.0f});
-      if (!entry_.next(frame.o, frame.d, tNear, code, hit)) return;
+      const float tNear = std::max({tOut - 1e-5f, chordStart + 1e-7f, 0.0f});
+      if (!entry_.next(frame.o, frame.d, tNear, code, hit)) break;
       ++stats.reentries;
       tet = codeTet(hit.faceCode);
       entryFace = static_cast<int>(codeFace(hit.faceCode));
       enterFace();
+      piece = -1;
       tIn = std::max(tIn, tOut);
-      if constexpr (kIso) pIn.set(a, b, c, w);
+      if constexpr (kIso) pIn.set(r[0], r[1], r[2], w);
       chordStart = tIn;
       reentry = true;
       continue;
     }
-    // The same face seen from the neighbour points the other way: (v, y, x).
+    // The same face seen from the neighbour points the other way: (v, y, x), which is the
+    // ring with r[io] replaced by v. Its edges: v->y is d[iy], y->x is e[iy] (kept), x->v is -d[ix].
     tet = codeTet(nb);
     entryFace = static_cast<int>(codeFace(nb));
-    a = v;
-    b = y;
-    c = x;
+    e[io] = d[iy];
+    e[ix] = -d[ix];
+    r[io] = v;
     tIn = tOut;
     sIn = sOut;
     if constexpr (kIso) pIn = pOut;
   }
+  out.acc = acc;
+  stats.cellSteps += cellSteps;
+  stats.behindEyeSteps += behindEye;
+  stats.ambiguousExits += ambiguous;
 }
 
 void Renderer::dispatch(const Ray& ray, float tStart, const RenderSettings& s, PixelOut& out, RenderStats& stats,

@@ -113,10 +113,23 @@ class Renderer {
   ChordCheck checkChords(const Ray& ray) const;
 
   const EntryScene& entryScene() const { return entry_; }
+  // Bytes of the walk's per-tet records (its per-vertex copy is in renderFootprint()).
+  uint64_t cellBytes() const { return cells_.size() * sizeof(WalkCell); }
   const TetMesh& mesh() const { return mesh_; }
 
  private:
   struct PixelOut;
+  // What the walk knows at an isosurface crossing; isoHit() shades and composites it (the one
+  // place for what else an isosurface hit draws).
+  struct IsoHit {
+    uint32_t tet;         // the cell of the crossing
+    int iso;              // index into RenderSettings::isosurfaces
+    float t;              // ray parameter of the crossing (unit-cube length from origin)
+    glm::vec3 gradient;   // interpolated vertex gradient there (not normalised)
+    glm::vec3 origin, u, v, direction;  // the ray's frame: origin, image-plane axes, direction
+    float tStart;         // ray parameter of the eye (depths are measured from there)
+  };
+  void isoHit(const RenderSettings& s, const IsoHit& hit, glm::vec4& acc, PixelOut& out) const;
   template <bool kVolume, bool kIso, bool kLog>
   void traceRay(const Ray& ray, float tStart, const RenderSettings& s, PixelOut& out, RenderStats& stats,
                 std::vector<TraceStep>* log) const;
@@ -126,10 +139,18 @@ class Renderer {
   double facePlaneT(const Ray& ray, uint32_t faceCode) const;
   float boundaryT(const glm::vec3& origin, const glm::vec3& direction, uint32_t faceCode, float fallback) const;
 
+  // What one step of the walk reads of a tet, in one 32-byte line: its vertex ids and the
+  // neighbour codes across its faces (mesh.tets[t] and mesh.neighbors[4t..4t+3]).
+  struct alignas(32) WalkCell {
+    glm::uvec4 vertex;
+    glm::uvec4 neighbor;
+  };
+
   const TetMesh& mesh_;
   const FieldGradients& gradients_;
   const std::vector<float>& scalar_;
   std::vector<glm::vec4> vertices_;  // (position, scalar) per vertex, 16 bytes
+  std::vector<WalkCell> cells_;
   const PreIntegrator& pre_;
   EntryScene entry_;
   glm::vec3 boundsLo_, boundsHi_;
