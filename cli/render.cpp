@@ -10,6 +10,7 @@
 #include "cli/commands.h"
 #include "cli/scene_setup.h"
 #include "core/error.h"
+#include "core/file_io.h"
 #include "core/scene.h"
 #include "core/timer.h"
 #include "render/image_output.h"
@@ -44,6 +45,9 @@ void runRender(const RenderArgs& args) {
   const StageSeconds& times = prepared->times;
   Camera camera = sceneCamera(scene, mesh);
   RenderSettings settings = makeRenderSettings(scene, mesh.normalization);
+  // An EXR carries the strength layers: compute them in full where a line is ruled out early.
+  if (lowerExtension(output) == ".exr")
+    for (IsoSpec& iso : settings.isosurfaces) iso.pel.exactStrength = true;
 
   if (!args.pixel.empty()) {
     int x = -1, y = -1;

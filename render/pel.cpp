@@ -33,6 +33,7 @@ struct PelDetector::Stencil {
   glm::vec3 u{0.0f}, v{0.0f};
   float delta = 0.0f;
   bool inside[4] = {false, false, false, false};
+  uint32_t tet[4] = {kBoundary, kBoundary, kBoundary, kBoundary};
   glm::vec3 p[4], grad[4];
 };
 
@@ -89,10 +90,21 @@ uint32_t PelDetector::locate(const glm::vec3& p, uint32_t start, glm::vec3& grad
   return kBoundary;
 }
 
-void PelDetector::buildStencil(const Sample& c, const PelSpec& spec, Stencil& st, PelStats& stats) const {
+void PelDetector::buildStencil(const Sample& c, const PelSpec& spec, Stencil& st, PelStats& stats,
+                               const Stencil* near) const {
   const float gl = glm::length(c.grad);
   const glm::vec3 n = gl > 0.0f ? c.grad / gl : glm::vec3(0, 0, 1);
-  tangentBasis(n, st.u, st.v);
+  // Next to a stencil already built (the side points lie gamma, a few pixels, from the
+  // centre), take its basis projected onto this tangent plane, so that each sample lies
+  // next to that stencil's and its walk starts in that sample's tet.
+  const glm::vec3 uNear = near ? near->u - glm::dot(near->u, n) * n : glm::vec3(0.0f);
+  if (near && glm::dot(uNear, uNear) > 1e-12f) {
+    st.u = glm::normalize(uNear);
+    st.v = glm::cross(n, st.u);
+  } else {
+    near = nullptr;
+    tangentBasis(n, st.u, st.v);
+  }
   float r = spec.spacing == PelSpacing::Smooth ? c.radius : mesh_.insphere[c.tet];
   if (!(r > 0.0f)) {
     // A hit in a zero-volume tet: take the spacing of its largest neighbour.
@@ -105,7 +117,9 @@ void PelDetector::buildStencil(const Sample& c, const PelSpec& spec, Stencil& st
   const glm::vec3 dirs[4] = {st.u, -st.u, st.v, -st.v};
   for (int k = 0; k < 4; ++k) {
     st.p[k] = c.p + st.delta * dirs[k];
-    st.inside[k] = locate(st.p[k], c.tet, st.grad[k], stats) != kBoundary;
+    const uint32_t start = near && near->inside[k] ? near->tet[k] : c.tet;
+    st.tet[k] = locate(st.p[k], start, st.grad[k], stats);
+    st.inside[k] = st.tet[k] != kBoundary;
   }
 }
 
@@ -151,8 +165,12 @@ PelResult PelDetector::evaluate(const glm::vec3& x, uint32_t tet, const glm::vec
     const float v1 = glm::length(g1);
     if (!ok || !(v1 > 0.0f)) continue;
     const glm::vec3 w = g1 / v1;
-    // |grad I| at x -+ d w; -inf where neither side is inside the mesh.
-    auto sideMax = [&](float d) {
+    // The measure of a strength, and the threshold it must pass.
+    const float measureScale = spec.test == PelTest::Paper ? 1.0f : scale * scale;
+    // |grad I| at x -+ d w; -inf where neither side is inside the mesh. With stopEarly, once
+    // one side already rules the line out (v1 - v_side is an upper bound of the strength),
+    // the other is not evaluated.
+    auto sideMax = [&](float d, bool stopEarly, const Stencil* near) {
       float vmax = -INFINITY;
       for (float sign : {-1.0f, 1.0f}) {
         Sample side;
@@ -160,14 +178,16 @@ PelResult PelDetector::evaluate(const glm::vec3& x, uint32_t tet, const glm::vec
         side.tet = locate(side.p, c.tet, side.grad, stats, &side.radius);
         if (side.tet == kBoundary) continue;
         Stencil sst;
-        buildStencil(side, spec, sst, stats);
+        buildStencil(side, spec, sst, stats, near);
         bool sideOk = false;
         const glm::vec3 g = illuminationGradient(side, sst, light, sideOk);
-        if (sideOk) vmax = std::max(vmax, glm::length(g));
+        if (!sideOk) continue;
+        vmax = std::max(vmax, glm::length(g));
+        if (stopEarly && (v1 - vmax) * measureScale <= spec.epsilon) break;
       }
       return vmax;
     };
-    const float vmax = sideMax(gamma);
+    const float vmax = sideMax(gamma, !spec.exactStrength, &st);
     if (vmax == -INFINITY) continue;
     const float strength = v1 - vmax;
     const float scaled = strength * scale * scale;
@@ -180,7 +200,7 @@ PelResult PelDetector::evaluate(const glm::vec3& x, uint32_t tet, const glm::vec
     result.valid = true;
     // Costs two more gradients, spent only where the line test passed.
     if (!result.line && measure > spec.epsilon)
-      result.line = !(spec.stencilFilter && gamma < st.delta && sideMax(st.delta) > v1);
+      result.line = !(spec.stencilFilter && gamma < st.delta && sideMax(st.delta, false, nullptr) > v1);
   }
   if (result.line) ++stats.lines;
   return result;

@@ -41,6 +41,9 @@ struct PelSpec {
   // that maxima finer than the derivative stencil (cell-interface noise) are not lines.
   bool stencilFilter = true;
   PelSpacing spacing = PelSpacing::Smooth;
+  // false: once one side point rules a hit out, the other is skipped, and the strength
+  // reported there is an upper bound (v1 - v_side); true: both always (for strength layers).
+  bool exactStrength = false;
   glm::vec3 color{0.0f};
   float opacity = 1.0f;
   std::vector<glm::vec3> lights;  // auxiliary point lights; the eye light is always used
@@ -91,7 +94,8 @@ class PelDetector {
     float radius = 0.0f;
   };
   struct Stencil;
-  void buildStencil(const Sample& center, const PelSpec& spec, Stencil& st, PelStats& stats) const;
+  void buildStencil(const Sample& center, const PelSpec& spec, Stencil& st, PelStats& stats,
+                    const Stencil* near = nullptr) const;
   glm::vec3 illuminationGradient(const Sample& center, const Stencil& st, const glm::vec3& light, bool& ok) const;
 
   const TetMesh& mesh_;

@@ -83,7 +83,8 @@ struct Frame {
   std::vector<int32_t> isoId;     // index of that isosurface; -1 if none
   // Photic extremum lines, at the first hit of an isosurface with lines on that the test ran
   // at; empty when no isosurface has lines. Mask 1 on a line, 0 elsewhere; strength and scaled
-  // (docs/pel.md) NaN where the test did not run.
+  // (docs/pel.md) NaN where the test did not run, and an upper bound where one side point
+  // already ruled the line out unless the isosurface's PelSpec::exactStrength is set.
   std::vector<uint8_t> lineMask;
   std::vector<float> lineStrength, lineScaled;
 };

@@ -225,6 +225,32 @@ TEST(Pel, LinesDoNotDependOnTheThreadCount) {
   ASSERT_EQ(0, std::memcmp(one.lineScaled.data(), eight.lineScaled.data(), one.lineScaled.size() * sizeof(float)));
 }
 
+TEST(Pel, SkippingTheSecondSideChangesNoLine) {
+  // Where one side point already rules a hit out the other is skipped (exactStrength off):
+  // the same lines, and the same strengths wherever a line is drawn.
+  const std::string text = gridScene("bumpy_sphere", 32, kBumpyCamera, "");
+  Prepared p(text);
+  SceneDesc scene = parseSceneText(text, "scene");
+  const Field& f = p.mesh.fields[0];
+  PreIntegrator pre(makeTransferFunction(scene.transferFunction, f.minValue, f.maxValue), 64);
+  Renderer renderer(p.mesh, p.gradients, 0, pre);
+  Camera camera = makeCamera(scene.camera, scene.image, p.mesh.dataMin, p.mesh.dataMax,
+                             p.mesh.normalization.center, p.mesh.normalization.scale);
+  RenderSettings s = makeRenderSettings(scene, p.mesh.normalization);
+  RenderStats fastStats, exactStats;
+  Frame fast = renderer.render(camera, s, fastStats);
+  s.isosurfaces[0].pel.exactStrength = true;
+  Frame exact = renderer.render(camera, s, exactStats);
+  ASSERT_EQ(fast.lineMask, exact.lineMask);
+  for (size_t i = 0; i < fast.lineMask.size(); ++i) {
+    if (fast.lineMask[i]) {
+      EXPECT_EQ(fast.lineStrength[i], exact.lineStrength[i]);
+    }
+    if (std::isfinite(exact.lineStrength[i])) EXPECT_GE(fast.lineStrength[i], exact.lineStrength[i]);
+  }
+  EXPECT_LT(fastStats.pel.locates, exactStats.pel.locates);
+}
+
 TEST(Pel, LinesStyleIsLinesOnThePaper) {
   const std::string scene = gridScene("bumpy_sphere", 32, kBumpyCamera, "");
   Prepared p(scene);
