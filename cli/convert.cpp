@@ -21,32 +21,41 @@ struct ConvertArgs {
 void runConvert(const ConvertArgs& args) {
   ReadOptions options;
   options.plot3dSolution = args.solution;
-  std::string ext = std::filesystem::path(args.output).extension().string();
-  VtuEncoding encoding = VtuEncoding::Appended;
-  if (args.encoding == "ascii") encoding = VtuEncoding::Ascii;
-  else if (args.encoding == "base64") encoding = VtuEncoding::Base64;
-  else if (args.encoding == "zlib") encoding = VtuEncoding::Zlib;
-  else if (args.encoding != "appended")
-    throw InputError("--encoding: expected ascii, base64, appended or zlib, found '" + args.encoding + "'");
-  if (ext != ".vtu" && ext != ".off" && ext != ".ptm")
-    throw InputError(args.output + ": unknown output extension '" + ext + "' (expected .vtu, .off or .ptm)");
+  VtuEncoding encoding = parseVtuEncoding(args.encoding);
+  checkMeshOutput(args.output);
   Timer timer;
   TetMesh mesh = loadMesh(args.input, options);
   double load = timer.seconds();
   timer.reset();
-  if (ext == ".ptm") {
-    writePhoticBinary(mesh, args.output);
-  } else {
-    RawMesh raw = mesh.toRaw();
-    if (ext == ".vtu") writeVtu(raw, args.output, encoding);
-    else writeOff(raw, args.output, args.field.empty() ? "" : mesh.fields[size_t(mesh.fieldIndex(args.field))].name);
-  }
+  writeMeshOutput(mesh, mesh.toRaw(), args.output, encoding, args.field);
   if (!args.quiet)
     std::printf("wrote %s: %zu vertices, %zu tets, %zu fields (load %.3f s, write %.3f s)\n", args.output.c_str(),
                 mesh.vertexCount(), mesh.tetCount(), mesh.fields.size(), load, timer.seconds());
 }
 
 }  // namespace
+
+VtuEncoding parseVtuEncoding(const std::string& name) {
+  if (name == "ascii") return VtuEncoding::Ascii;
+  if (name == "base64") return VtuEncoding::Base64;
+  if (name == "zlib") return VtuEncoding::Zlib;
+  if (name == "appended") return VtuEncoding::Appended;
+  throw InputError("--encoding: expected ascii, base64, appended or zlib, found '" + name + "'");
+}
+
+void checkMeshOutput(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  if (ext != ".vtu" && ext != ".off" && ext != ".ptm")
+    throw InputError(path + ": unknown output extension '" + ext + "' (expected .vtu, .off or .ptm)");
+}
+
+void writeMeshOutput(const TetMesh& mesh, const RawMesh& raw, const std::string& path, VtuEncoding encoding,
+                     const std::string& offField) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  if (ext == ".ptm") writePhoticBinary(mesh, path);
+  else if (ext == ".vtu") writeVtu(raw, path, encoding);
+  else writeOff(raw, path, offField.empty() ? "" : mesh.fields[size_t(mesh.fieldIndex(offField))].name);
+}
 
 void addConvertCommand(CLI::App& app) {
   auto args = std::make_shared<ConvertArgs>();

@@ -64,7 +64,7 @@ void runInfo(const InfoArgs& args) {
                        {"repeated_index_tets", r.repeatedIndexTets}, {"duplicate_tets", r.duplicateTets},
                        {"unused_vertices", r.unusedVertices},  {"near_degenerate_tets", r.nearDegenerateTets},
                        {"same_side_face_pairs", r.sameSideFacePairs}, {"notes", r.notes}};
-    j["quality"] = {{"min", quality.min}, {"median", quality.median}, {"max", quality.max}};
+    j["quality"] = {{"min", quality.min}, {"median", quality.median}, {"max", quality.max}, {"slivers", quality.slivers}};
     j["bytes_per_tet"] = mem.bytesPerTet;
     j["resident_bytes"] = mem.totalBytes;
     j["times"] = {{"parse", mesh.times.parse},       {"validate", mesh.times.validate},
@@ -104,6 +104,7 @@ void runInfo(const InfoArgs& args) {
   for (const std::string& note : r.notes) std::printf("            reader: %s\n", note.c_str());
   std::printf("quality     insphere radius / longest edge: min %.3g, median %.3g, max %.3g (regular tet 0.204)\n",
               quality.min, quality.median, quality.max);
+  std::printf("            %s slivers (quality < %g)\n", thousands(quality.slivers).c_str(), kSliverQuality);
   std::printf("memory      %.1f bytes per tet resident for rendering (%.1f MB)\n", mem.bytesPerTet,
               double(mem.totalBytes) / 1e6);
   std::printf("times       parse %.3f s, validate %.3f s, adjacency %.3f s, geometry %.3f s, gradients %.3f s\n",

@@ -15,3 +15,7 @@ add_library(photic_tetgen INTERFACE)
 target_include_directories(photic_tetgen SYSTEM INTERFACE ${TETGEN_INCLUDE_DIR})
 target_compile_definitions(photic_tetgen INTERFACE TETLIBRARY)
 target_link_libraries(photic_tetgen INTERFACE ${TETGEN_LIBRARY})
+
+# Header-only CGAL 5.5 (it brings Boost, GMP and MPFR); linked only by the builder objects.
+set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
+find_package(CGAL REQUIRED)

@@ -290,6 +290,12 @@ void fields(Io& io, MeshDesc& m);
 template <class Io>
 void fields(Io& io, GridBuildDesc& g);
 template <class Io>
+void fields(Io& io, TetgenBuildDesc& t);
+template <class Io>
+void fields(Io& io, ImplicitBuildDesc& d);
+template <class Io>
+void fields(Io& io, PointsBuildDesc& p);
+template <class Io>
 void fields(Io& io, TransferFunctionDesc& t);
 template <class Io>
 void fields(Io& io, IsosurfaceDesc& s);
@@ -508,9 +514,70 @@ void fields(Io& io, MeshDesc& m) {
   io.field("field", m.field);
   io.field("solution", m.solution);
   io.field("grid", m.grid);
+  io.field("tetgen", m.tetgen);
+  io.field("implicit", m.implicit);
+  io.field("points", m.points);
   if constexpr (Io::kReading) {
-    if (m.grid && !m.file.empty())
-      io.fail("grid", "mesh.grid builds the mesh and cannot be combined with mesh.file; remove one");
+    const char* builders[] = {"grid", "tetgen", "implicit", "points"};
+    bool set[] = {bool(m.grid), bool(m.tetgen), bool(m.implicit), bool(m.points)};
+    const char* first = m.file.empty() ? nullptr : "file";
+    for (int i = 0; i < 4; ++i) {
+      if (!set[i]) continue;
+      if (first)
+        io.fail(builders[i], std::string("mesh.") + builders[i] + " builds the mesh and cannot be combined with mesh." +
+                                 first + "; remove one");
+      first = builders[i];
+    }
+  }
+}
+
+template <class Io>
+void fields(Io& io, TetgenBuildDesc& t) {
+  io.field("surface", t.surface);
+  io.field("quality", t.quality, atLeast(0));
+  io.field("max_volume", t.maxVolume, atLeast(0));
+  io.field("refine_lo", t.refineLo);
+  io.field("refine_hi", t.refineHi);
+  io.field("refine_center", t.refineCenter);
+  io.field("refine_radius", t.refineRadius, atLeast(0));
+  io.field("refine_max_volume", t.refineMaxVolume, atLeast(0));
+  io.field("fields", t.fields);
+  io.field("seed", t.seed);
+  if constexpr (Io::kReading) {
+    if (t.surface.empty()) io.fail("surface", "mesh.tetgen.surface must name a closed triangle surface (.off, .ply, .stl, .obj)");
+    if (t.quality > 0 && t.quality < 1) io.fail("quality", "mesh.tetgen.quality must be 0 (off) or at least 1, found " + std::to_string(t.quality));
+    bool box = t.refineLo || t.refineHi, sphere = bool(t.refineCenter);
+    if (box && !(t.refineLo && t.refineHi)) io.fail(t.refineLo ? "refine_lo" : "refine_hi", "a refinement box needs both refine_lo and refine_hi");
+    if (box && sphere) io.fail("refine_center", "give a refinement box (refine_lo, refine_hi) or a sphere (refine_center, refine_radius), not both");
+    if (sphere && t.refineRadius <= 0) io.fail("refine_center", "a refinement sphere needs refine_radius > 0");
+    if ((box || sphere) && t.refineMaxVolume <= 0) io.fail("refine_max_volume", "a refinement region needs refine_max_volume > 0");
+  }
+}
+
+template <class Io>
+void fields(Io& io, ImplicitBuildDesc& d) {
+  io.field("function", d.function);
+  io.field("level", d.level);
+  io.field("lo", d.lo);
+  io.field("hi", d.hi);
+  io.field("facet_angle", d.facetAngle, closed(0, 30));
+  io.field("facet_size", d.facetSize, above(0));
+  io.field("facet_distance", d.facetDistance, above(0));
+  io.field("cell_radius_edge", d.cellRadiusEdge, atLeast(2));
+  io.field("cell_size", d.cellSize, above(0));
+  io.field("seed", d.seed);
+  if constexpr (Io::kReading) {
+    if (!(d.hi.x > d.lo.x && d.hi.y > d.lo.y && d.hi.z > d.lo.z))
+      io.fail("hi", "mesh.implicit.hi must exceed mesh.implicit.lo on every axis");
+  }
+}
+
+template <class Io>
+void fields(Io& io, PointsBuildDesc& p) {
+  io.field("file", p.file);
+  io.field("property", p.property);
+  if constexpr (Io::kReading) {
+    if (p.file.empty()) io.fail("file", "mesh.points.file must name the samples (.csv x,y,z,value or .ply)");
   }
 }
 
@@ -762,6 +829,8 @@ SceneDesc parseSceneText(const std::string& text, const std::string& sourceName,
   resolvePath(scene.mesh.file, "/mesh/file", sourceName, origins);
   resolvePath(scene.mesh.solution, "/mesh/solution", sourceName, origins);
   resolvePath(scene.output.file, "/output/file", sourceName, origins);
+  if (scene.mesh.tetgen) resolvePath(scene.mesh.tetgen->surface, "/mesh/tetgen/surface", sourceName, origins);
+  if (scene.mesh.points) resolvePath(scene.mesh.points->file, "/mesh/points/file", sourceName, origins);
   return scene;
 }
 

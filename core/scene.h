@@ -24,11 +24,47 @@ struct GridBuildDesc {
   int seed = 1;  // for "gaussians"
 };
 
+// TetGen's tet mesh of a closed triangle surface (mesh/build/tetgen_builder.h), with the
+// signed distance to the surface and/or analytic fields at its vertices.
+struct TetgenBuildDesc {
+  std::string surface;      // .off, .ply, .stl or .obj; relative to the scene file's folder
+  double quality = 1.5;     // TetGen -q: circumradius / shortest edge bound; 0 = no quality refinement
+  double maxVolume = 0;     // TetGen -a: largest tet volume (data units^3); 0 = no bound
+  // Optional region of finer cells: a box (refine_lo, refine_hi) or a sphere (refine_center,
+  // refine_radius), where no tet's volume exceeds refineMaxVolume.
+  std::optional<glm::dvec3> refineLo, refineHi, refineCenter;
+  double refineRadius = 0;
+  double refineMaxVolume = 0;
+  std::vector<std::string> fields{"signed_distance"};  // "signed_distance" and/or analytic field names
+  int seed = 1;                                        // for "gaussians"
+};
+
+// CGAL Mesh_3's tet mesh of {p in [lo, hi] : f(p) < level} for an analytic f
+// (mesh/build/cgal_implicit.h); the vertex field is f itself.
+struct ImplicitBuildDesc {
+  std::string function = "torus";
+  double level = 0;
+  glm::dvec3 lo{-1.0}, hi{1.0};
+  double facetAngle = 25, facetSize = 0.05, facetDistance = 0.004;
+  double cellRadiusEdge = 3, cellSize = 0.08;
+  int seed = 1;  // CGAL's random generator (and "gaussians")
+};
+
+// CGAL's Delaunay tets of scattered samples (mesh/build/cgal_points.h, mesh/io/point_samples.h).
+struct PointsBuildDesc {
+  std::string file;      // .csv (x,y,z,value) or .ply; relative to the scene file's folder
+  std::string property;  // PLY: the scalar property ("" = the first besides x, y, z)
+};
+
 struct MeshDesc {
   std::string file;      // path, relative paths resolved against the scene file's folder
   std::string field;     // "" = first field
   std::string solution;  // PLOT3D q file ("" = automatic pairing)
-  std::optional<GridBuildDesc> grid;  // build this instead of reading file
+  // At most one of file and the builders below: build the mesh instead of reading a file.
+  std::optional<GridBuildDesc> grid;
+  std::optional<TetgenBuildDesc> tetgen;
+  std::optional<ImplicitBuildDesc> implicit;
+  std::optional<PointsBuildDesc> points;
 };
 
 struct TransferFunctionDesc {

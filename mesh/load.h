@@ -9,7 +9,7 @@
 namespace photic {
 
 TetMesh loadMesh(const std::string& path, const ReadOptions& options = {});
-// The mesh of a scene: built (mesh.grid) or read (mesh.file).
+// The mesh of a scene: built (mesh.grid, .tetgen, .implicit, .points) or read (mesh.file).
 TetMesh loadMesh(const MeshDesc& desc);
 
 }  // namespace photic

@@ -371,6 +371,7 @@ QualityRange tetQuality(const TetMesh& mesh) {
   auto [mn, mx] = std::minmax_element(q.begin(), q.end());
   r.min = *mn;
   r.max = *mx;
+  r.slivers = uint64_t(std::count_if(q.begin(), q.end(), [](double x) { return x < kSliverQuality; }));
   std::nth_element(q.begin(), q.begin() + q.size() / 2, q.end());
   r.median = q[q.size() / 2];
   return r;

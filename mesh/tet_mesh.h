@@ -135,8 +135,12 @@ struct MemoryFootprint {
 MemoryFootprint renderFootprint(const TetMesh& mesh);
 
 // Tet quality: insphere radius over the longest edge (a regular tet has 1/(2 sqrt 6) ~ 0.204).
+// Slivers (and other flat tets: caps, needles) are those below a tenth of the regular tet's,
+// the cells a Delaunay mesh of scattered points is full of and a quality mesher removes.
+constexpr double kSliverQuality = 0.02;
 struct QualityRange {
   double min = 0, median = 0, max = 0;
+  uint64_t slivers = 0;  // tets with quality < kSliverQuality
 };
 QualityRange tetQuality(const TetMesh& mesh);
 

@@ -54,13 +54,15 @@ RawMesh buildGrid(const GridSpec& spec, const std::vector<std::pair<std::string,
           }
         }
       }
-  for (const auto& [name, f] : fields) {
-    RawField field{name, std::vector<double>(points)};
-    for (uint64_t v = 0; v < points; ++v)
-      field.values[v] = f(glm::dvec3(raw.positions[3 * v], raw.positions[3 * v + 1], raw.positions[3 * v + 2]));
-    raw.fields.push_back(std::move(field));
-  }
+  for (const auto& [name, f] : fields) addField(raw, name, f);
   return raw;
+}
+
+void addField(RawMesh& raw, const std::string& name, const ScalarFunction& f) {
+  RawField field{name, std::vector<double>(raw.vertexCount())};
+  for (size_t v = 0; v < field.values.size(); ++v)
+    field.values[v] = f(glm::dvec3(raw.positions[3 * v], raw.positions[3 * v + 1], raw.positions[3 * v + 2]));
+  raw.fields.push_back(std::move(field));
 }
 
 }  // namespace photic

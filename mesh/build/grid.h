@@ -24,6 +24,9 @@ struct GridSpec {
 
 using ScalarFunction = std::function<double(const glm::dvec3&)>;
 
+// Appends a field named name with f sampled at every vertex of raw (positions in data units).
+void addField(RawMesh& raw, const std::string& name, const ScalarFunction& f);
+
 // Vertices are numbered i + nx (j + ny k). Tets are positively oriented. Each named
 // function becomes a field sampled at the vertices.
 RawMesh buildGrid(const GridSpec& spec, const std::vector<std::pair<std::string, ScalarFunction>>& fields = {});
