@@ -531,6 +531,15 @@ void fields(Io& io, MeshDesc& m) {
   }
 }
 
+// The builders' boxes: hi above lo on every axis.
+template <class Io>
+void checkBox(Io& io, const std::string& section, const glm::dvec3& lo, const glm::dvec3& hi) {
+  if constexpr (Io::kReading) {
+    if (!(hi.x > lo.x && hi.y > lo.y && hi.z > lo.z))
+      io.fail("hi", section + ".hi must exceed " + section + ".lo on every axis");
+  }
+}
+
 template <class Io>
 void fields(Io& io, TetgenBuildDesc& t) {
   io.field("surface", t.surface);
@@ -566,10 +575,7 @@ void fields(Io& io, ImplicitBuildDesc& d) {
   io.field("cell_radius_edge", d.cellRadiusEdge, atLeast(2));
   io.field("cell_size", d.cellSize, above(0));
   io.field("seed", d.seed);
-  if constexpr (Io::kReading) {
-    if (!(d.hi.x > d.lo.x && d.hi.y > d.lo.y && d.hi.z > d.lo.z))
-      io.fail("hi", "mesh.implicit.hi must exceed mesh.implicit.lo on every axis");
-  }
+  checkBox(io, "mesh.implicit", d.lo, d.hi);
 }
 
 template <class Io>
@@ -589,10 +595,7 @@ void fields(Io& io, GridBuildDesc& g) {
   io.field("split", g.split, OneOf{{"six", "five"}});
   io.field("fields", g.fields, NonEmptyList{});
   io.field("seed", g.seed);
-  if constexpr (Io::kReading) {
-    if (!(g.hi.x > g.lo.x && g.hi.y > g.lo.y && g.hi.z > g.lo.z))
-      io.fail("hi", "mesh.grid.hi must exceed mesh.grid.lo on every axis");
-  }
+  checkBox(io, "mesh.grid", g.lo, g.hi);
 }
 
 template <class Io>

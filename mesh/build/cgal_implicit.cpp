@@ -48,7 +48,10 @@ RawMesh meshImplicit(const ScalarFunction& f, const ImplicitOptions& o) {
   Criteria criteria(params::facet_angle = o.facetAngle, params::facet_size = o.facetSize,
                     params::facet_distance = o.facetDistance, params::cell_radius_edge_ratio = o.cellRadiusEdge,
                     params::cell_size = o.cellSize);
-  C3t3 c3t3 = CGAL::make_mesh_3<C3t3>(domain, criteria, params::no_perturb(), params::no_exude(), params::manifold());
+  // Exudation removes most slivers (84 -> 3 of 9,076 tets on the default torus, for 5x the
+  // time); perturbation would add more time for little more. Neither has a time limit, which
+  // would make the result depend on the machine.
+  C3t3 c3t3 = CGAL::make_mesh_3<C3t3>(domain, criteria, params::no_perturb(), params::exude(), params::manifold());
 
   RawMesh raw;
   std::map<Tr::Vertex_handle, uint32_t> index;
