@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   photic::cli::addRenderCommand(app);
   photic::cli::addCompareCommand(app);
   photic::cli::addBenchCommand(app);
+  photic::cli::addBuildCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
