@@ -8,6 +8,7 @@ namespace photic::cli {
 void addInfoCommand(CLI::App& app);
 void addConvertCommand(CLI::App& app);
 void addRenderCommand(CLI::App& app);
+void addCompareCommand(CLI::App& app);
 
 // The exit code a subcommand asked for (0 unless set), e.g. `compare` missing a threshold.
 int exitCode();

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   photic::cli::addInfoCommand(app);
   photic::cli::addConvertCommand(app);
   photic::cli::addRenderCommand(app);
+  photic::cli::addCompareCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <unistd.h>
 
 #include "core/error.h"
@@ -77,6 +78,19 @@ void writeFrame(const std::string& path, const Frame& frame, const ImageMetadata
     std::remove(temp.string().c_str());
     throw InputError(path + ": cannot move the image into place: " + ec.message());
   }
+}
+
+Frame colorFrame(int width, int height, std::vector<glm::vec4> color) {
+  Frame f;
+  f.width = width;
+  f.height = height;
+  const size_t n = size_t(width) * size_t(height);
+  f.color = std::move(color);
+  f.color.resize(n, glm::vec4(1.0f));
+  f.depth.assign(n, std::numeric_limits<float>::infinity());
+  f.normal.assign(n, glm::vec3(0.0f));
+  f.isoId.assign(n, -1);
+  return f;
 }
 
 ImageData readImage(const std::string& path) {

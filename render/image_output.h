@@ -28,6 +28,10 @@ struct ImageMetadata {
 void writeFrame(const std::string& path, const Frame& frame, const ImageMetadata& metadata,
                 const std::vector<ImageLayer>& extraLayers = {});
 
+// A frame holding only colours (width * height, row 0 at the top) and no isosurface hits,
+// for images that are not renders (line images, difference images) but go through writeFrame.
+Frame colorFrame(int width, int height, std::vector<glm::vec4> color);
+
 // An RGBA float image read back (for tests and `photic compare`); InputError if unreadable.
 struct ImageData {
   int width = 0, height = 0, channels = 0;
