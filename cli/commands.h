@@ -9,6 +9,7 @@ void addInfoCommand(CLI::App& app);
 void addConvertCommand(CLI::App& app);
 void addRenderCommand(CLI::App& app);
 void addCompareCommand(CLI::App& app);
+void addExtractCommand(CLI::App& app);
 
 // The exit code a subcommand asked for (0 unless set), e.g. `compare` missing a threshold.
 int exitCode();

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   photic::cli::addConvertCommand(app);
   photic::cli::addRenderCommand(app);
   photic::cli::addCompareCommand(app);
+  photic::cli::addExtractCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
