@@ -128,7 +128,7 @@ void runExtract(const ExtractArgs& args) {
       if (!args.lineImage.empty()) {
         const std::vector<uint8_t> mask = rasterizeLines(pels.lines, camera, occlusion.get(), draw);
         std::vector<glm::vec4> px(mask.size());
-        ImageLayer layer{"line.mask", std::vector<float>(mask.size())};
+        ImageLayer layer{"pel.mask", std::vector<float>(mask.size())};
         for (size_t i = 0; i < mask.size(); ++i) {
           px[i] = mask[i] ? glm::vec4(0, 0, 0, 1) : glm::vec4(1, 1, 1, 1);
           layer.values[i] = mask[i];
@@ -197,7 +197,7 @@ void addExtractCommand(CLI::App& app) {
   cmd->add_option("--lines", args->lines, "Write the object-space PELs as OBJ polylines (data coordinates)");
   cmd->add_option("--svg", args->svg, "Write the visible PELs projected through the camera as SVG");
   cmd->add_option("--line-image", args->lineImage,
-                  "Write the visible PELs as a line image (black on white; EXR adds a line.mask layer)");
+                  "Write the visible PELs as a line image (black on white; EXR adds a pel.mask layer)");
   cmd->add_option("--size", args->size, "Image size WxH of the SVG and line image (default: the scene's)");
   cmd->add_option("--pel-min-gradient", args->minGradient, "Keep crossings where |grad I| exceeds this (1/unit length)")
       ->check(CLI::NonNegativeNumber);
