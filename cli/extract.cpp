@@ -28,7 +28,7 @@ struct ExtractArgs {
   std::string mesh, scene, field, normals = "gradient", surface, lines, svg, lineImage, size;
   std::vector<std::string> sets;
   std::optional<double> iso;
-  double minGradient = 0, minStrength = 0.1, depthTolerance = 1.0;
+  double minGradient = 0, minStrength = 0.1, depthTolerance = 1.0, lineWidth = 1.0;
   bool ascii = false, showHidden = false, json = false, quiet = false;
 };
 
@@ -61,14 +61,7 @@ void runExtract(const ExtractArgs& args) {
   if (args.mesh.empty() && args.scene.empty()) throw InputError("give a MESH or --scene SCENE");
 
   std::vector<std::string> overrides = args.sets;
-  if (!args.size.empty()) {
-    int w = 0, h = 0;
-    char extra = 0;
-    if (std::sscanf(args.size.c_str(), "%dx%d%c", &w, &h, &extra) != 2 || w < 1 || h < 1)
-      throw InputError("--size: expected WxH (e.g. 512x512), found '" + args.size + "'");
-    overrides.push_back("image.width=" + std::to_string(w));
-    overrides.push_back("image.height=" + std::to_string(h));
-  }
+  appendSizeOverrides(args.size, overrides);
   // Without a scene: the defaults of docs/scene.md (a fitted orbit camera, 512x512).
   SceneDesc scene = args.scene.empty() ? parseSceneText("{}", "(defaults)", overrides)
                                        : parseSceneFile(args.scene, overrides);
@@ -124,6 +117,7 @@ void runExtract(const ExtractArgs& args) {
       if (!args.showHidden) occlusion = std::make_unique<SurfaceOcclusion>(unit);
       LineDrawOptions draw;
       draw.depthTolerance = args.depthTolerance;
+      draw.width = args.lineWidth;
       if (!args.svg.empty()) writeFileAtomic(args.svg, linesToSvg(pels.lines, camera, occlusion.get(), draw));
       if (!args.lineImage.empty()) {
         const std::vector<uint8_t> mask = rasterizeLines(pels.lines, camera, occlusion.get(), draw);
@@ -205,6 +199,8 @@ void addExtractCommand(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--depth-tolerance", args->depthTolerance, "Hidden-line depth tolerance in pixels (default 1)")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--line-width", args->lineWidth, "Line width in pixels of the line image and SVG (default 1)")
+      ->check(CLI::Range(1.0, 64.0));
   cmd->add_flag("--show-hidden", args->showHidden, "Draw hidden lines too");
   cmd->add_flag("--json", args->json, "Print the statistics as one JSON line");
   cmd->add_flag("-q,--quiet", args->quiet, "Print nothing on success");

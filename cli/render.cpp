@@ -30,14 +30,7 @@ struct RenderArgs {
 void runRender(const RenderArgs& args) {
   Timer total;
   std::vector<std::string> overrides = args.sets;
-  if (!args.size.empty()) {
-    int w = 0, h = 0;
-    char extra = 0;
-    if (std::sscanf(args.size.c_str(), "%dx%d%c", &w, &h, &extra) != 2 || w < 1 || h < 1)
-      throw InputError("--size: expected WxH (e.g. 1024x768), found '" + args.size + "'");
-    overrides.push_back("image.width=" + std::to_string(w));
-    overrides.push_back("image.height=" + std::to_string(h));
-  }
+  appendSizeOverrides(args.size, overrides);
   if (!args.integrator.empty()) overrides.push_back("render.integrator=\"" + args.integrator + "\"");
   SceneDesc scene = parseSceneFile(args.scene, overrides);
   std::string output = args.output.empty() ? scene.output.file : args.output;

@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "core/error.h"
+#include "core/image_compare.h"
 
 namespace photic {
 
@@ -104,11 +105,16 @@ std::vector<uint8_t> rasterizeLines(const std::vector<Polyline>& lines, const Ca
     uint8_t& m = mask[size_t(q.y) * size_t(W) + size_t(q.x)];
     if (!m && (!occlusion || occlusion->visible(camera, p, options.depthTolerance))) m = 1;
   });
+  if (options.width > 1) {
+    const std::vector<float> d = distanceTransform(mask, W, H);
+    const double r = 0.5 * (options.width - 1) + 1e-6;
+    for (size_t i = 0; i < mask.size(); ++i) mask[i] = d[i] <= r;
+  }
   return mask;
 }
 
 std::string linesToSvg(const std::vector<Polyline>& lines, const Camera& camera, const SurfaceOcclusion* occlusion,
-                       const LineDrawOptions& options, double strokeWidth) {
+                       const LineDrawOptions& options) {
   const int W = camera.width(), H = camera.height();
   char buf[256];
   std::snprintf(buf, sizeof buf,
@@ -116,7 +122,7 @@ std::string linesToSvg(const std::vector<Polyline>& lines, const Camera& camera,
                 "<rect width=\"100%%\" height=\"100%%\" fill=\"white\"/>\n"
                 "<g fill=\"none\" stroke=\"black\" stroke-width=\"%g\" stroke-linecap=\"round\" "
                 "stroke-linejoin=\"round\">\n",
-                W, H, W, H, strokeWidth);
+                W, H, W, H, options.width);
   std::string out = buf;
   std::string run;
   int runPoints = 0;

@@ -10,8 +10,8 @@
 //
 // Everything is in the camera's coordinates (photic's unit cube). Rasterisation: every
 // segment is sampled every half pixel in the image (the 3-D point is interpolated, then
-// projected, so perspective is exact); the pixel holding a visible sample is set. Lines are
-// one pixel wide.
+// projected, so perspective is exact); the pixel holding a visible sample is set. Wider
+// lines (width w > 1) set every pixel within (w - 1) / 2 of such a pixel.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -39,6 +39,7 @@ class SurfaceOcclusion {
 
 struct LineDrawOptions {
   double depthTolerance = 1.0;  // pixels, see above
+  double width = 1.0;           // line width in pixels (line image and SVG stroke)
 };
 
 // The mask (camera.width() * camera.height(), row 0 at the top, 1 = line). occlusion may be
@@ -47,8 +48,8 @@ std::vector<uint8_t> rasterizeLines(const std::vector<Polyline>& lines, const Ca
                                     const SurfaceOcclusion* occlusion, const LineDrawOptions& options = {});
 
 // An SVG of the camera's image size (pixel coordinates, y down, white background): one
-// <polyline> per run of visible line vertices, black, strokeWidth pixels wide.
+// <polyline> per run of visible line vertices, black, options.width pixels wide.
 std::string linesToSvg(const std::vector<Polyline>& lines, const Camera& camera, const SurfaceOcclusion* occlusion,
-                       const LineDrawOptions& options = {}, double strokeWidth = 1.0);
+                       const LineDrawOptions& options = {});
 
 }  // namespace photic

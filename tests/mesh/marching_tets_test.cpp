@@ -3,15 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstring>
-#include <fstream>
-#include <map>
 #include <set>
 #include <sstream>
 
 #include "core/file_io.h"
-#include "mesh/build/analytic_fields.h"
-#include "mesh/build/grid.h"
+#include "analytic_surface.h"
 #include "mesh/io/surface_write.h"
 #include "mesh/surface_stats.h"
 #include "test_support.h"
@@ -22,10 +18,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 TetMesh gridMesh(uint32_t n, const std::string& name, const ScalarFunction& f, GridSplit split = GridSplit::Six) {
-  GridSpec spec;
-  spec.points = {n, n, n};
-  spec.split = split;
-  return TetMesh::build(buildGrid(spec, {{name, f}}));
+  return test::gridMesh(n, name, f, 1.0, split);
 }
 
 TriangleMesh extract(const TetMesh& mesh, float iso, NormalSource normals = NormalSource::Gradient,

@@ -5,23 +5,13 @@
 #include <cmath>
 #include <set>
 
-#include "mesh/build/analytic_fields.h"
-#include "mesh/build/grid.h"
-#include "mesh/marching_tets.h"
+#include "analytic_surface.h"
 
 namespace photic {
 namespace {
 
-// The isosurface 0 of an analytic field on an n^3 grid over [-h, h]^3, in unit-cube
-// coordinates.
 TriangleMesh unitIsosurface(const std::string& field, uint32_t n, double h) {
-  GridSpec spec;
-  spec.points = {n, n, n};
-  spec.lo = glm::dvec3(-h);
-  spec.hi = glm::dvec3(h);
-  TetMesh mesh = TetMesh::build(buildGrid(spec, {{field, analyticField(field)}}));
-  FieldGradients g = computeGradients(mesh, 0);
-  return toUnitCube(marchingTets(mesh, 0, g, 0.0f), mesh.normalization);
+  return test::unitIsosurface(test::gridMesh(n, field, analyticField(field), h));
 }
 
 TEST(TangentGradient, ExactForLinearFunctionsOnAPlane) {

@@ -7,9 +7,7 @@
 #include "core/image_compare.h"
 #include "core/scene.h"
 #include "core/scene_camera.h"
-#include "mesh/build/analytic_fields.h"
-#include "mesh/build/grid.h"
-#include "mesh/marching_tets.h"
+#include "mesh/analytic_surface.h"  // tests/mesh
 
 namespace photic {
 namespace {
@@ -24,14 +22,9 @@ struct Extracted {
 
 Extracted extractLines(const std::string& field, uint32_t n, double h, const glm::dvec3& eye, const glm::dvec3& up,
                        int size, double minStrength = 0.1) {
-  GridSpec spec;
-  spec.points = {n, n, n};
-  spec.lo = glm::dvec3(-h);
-  spec.hi = glm::dvec3(h);
-  TetMesh mesh = TetMesh::build(buildGrid(spec, {{field, analyticField(field)}}));
-  FieldGradients g = computeGradients(mesh, 0);
+  TetMesh mesh = test::gridMesh(n, field, analyticField(field), h);
   Extracted e;
-  e.unit = toUnitCube(marchingTets(mesh, 0, g, 0.0f), mesh.normalization);
+  e.unit = test::unitIsosurface(mesh);
   CameraDesc cam;
   cam.position = eye;
   cam.target = glm::dvec3(0.0);
@@ -73,7 +66,12 @@ TEST(SurfaceOcclusion, HidesWhatLiesBehindTheSurface) {
   line.points = {{-0.3, 0.0, 0.01}, {0.3, 0.0, 0.01}};
   std::vector<uint8_t> mask = rasterizeLines({line}, camera, &occlusion);
   const glm::dvec3 a = camera.project(line.points[0]), b = camera.project(line.points[1]);
-  EXPECT_NEAR(double(count(mask)), std::floor(b.x) - std::floor(a.x) + 1, 1.0);
+  const double columns = std::floor(b.x) - std::floor(a.x) + 1;
+  EXPECT_NEAR(double(count(mask)), columns, 1.0);
+  // Three pixels wide: the row above and below too (and the caps at the ends).
+  LineDrawOptions wide;
+  wide.width = 3;
+  EXPECT_NEAR(double(count(rasterizeLines({line}, camera, &occlusion, wide))), 3 * columns + 2, 3.0);
 }
 
 TEST(LineImage, TorusAlongItsAxisIsRotationallySymmetric) {
