@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -42,8 +43,14 @@ TEST(ExtractCli, WritesSurfaceLinesSvgAndLineImage) {
   ImageData png = readImage(dir + "/t.png");
   EXPECT_EQ(png.width, 96);
   EXPECT_EQ(png.height, 64);
-  // The line image compares perfectly with itself through photic compare.
-  EXPECT_EQ(test::runPhotic("compare " + dir + "/t.png " + dir + "/t.png --min-f1 1").exitCode, 0);
+  // The EXR line image carries the same lines as a pel.mask layer, which compare picks.
+  r = test::runPhotic("extract --scene " + scene + " --line-image " + dir + "/t.exr -q");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  ImageData exr = readImage(dir + "/t.exr");
+  EXPECT_NE(std::find(exr.channelNames.begin(), exr.channelNames.end(), "pel.mask"), exr.channelNames.end());
+  r = test::runPhotic("compare " + dir + "/t.png " + dir + "/t.exr --min-f1 1 --max-rmse 0 --json");
+  EXPECT_EQ(r.exitCode, 0) << r.out << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["lines"]["pixels_b"].get<int>(), j["line_pixels"].get<int>());
   // The CLI's field and iso override the scene's; ASCII PLY and OBJ surfaces.
   r = test::runPhotic("extract --scene " + scene + " --field ramp --iso 0.25 -o " + dir + "/ramp.ply --ascii -q");
   ASSERT_EQ(r.exitCode, 0) << r.err;
