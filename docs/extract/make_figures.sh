@@ -32,3 +32,9 @@ oiiotool "$TMP/torso.png" "$TMP/torso_lines.png" --mosaic 2x1 -o "$OUT/torso_har
 $P extract --scene datasets/scenes/torso.json --line-image "$TMP/laplace_lines.png" -q
 $P render datasets/scenes/torso.json --set render.volume=false -o "$TMP/laplace.png" -q
 oiiotool "$TMP/laplace.png" "$TMP/laplace_lines.png" --mosaic 2x1 -o "$OUT/torso_laplace_05.png"
+
+# Blunt Fin, density 1.3 (the shipped scene at 512x512; the renderer draws it translucent, the
+# line image hides what the surface itself hides).
+$P extract --scene datasets/scenes/bluntfin.json --size 512x512 --line-image "$TMP/fin_lines.png" -q
+$P render datasets/scenes/bluntfin.json --size 512x512 --set render.volume=false -o "$TMP/fin.png" -q
+oiiotool "$TMP/fin.png" "$TMP/fin_lines.png" --mosaic 2x1 -o "$OUT/bluntfin_13.png"
