@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "core/image_compare.h"
+#include "mesh/marching_tets.h"
 
 namespace photic {
 
@@ -148,6 +149,14 @@ std::string linesToSvg(const std::vector<Polyline>& lines, const Camera& camera,
   }
   out += "</g>\n</svg>\n";
   return out;
+}
+
+std::vector<uint8_t> objectSpaceLineImage(const TetMesh& mesh, int field, const FieldGradients& gradients, float iso,
+                                          const Camera& camera, SurfacePelOptions options, const LineDrawOptions& draw) {
+  const TriangleMesh unit = toUnitCube(marchingTets(mesh, field, gradients, iso), mesh.normalization);
+  options.light = camera.eye();
+  const SurfaceOcclusion occlusion(unit);
+  return rasterizeLines(surfacePels(unit, options).lines, camera, &occlusion, draw);
 }
 
 }  // namespace photic

@@ -18,6 +18,7 @@
 
 #include "core/camera.h"
 #include "mesh/surface_pel.h"
+#include "mesh/tet_mesh.h"
 #include "mesh/triangle_mesh.h"
 
 namespace photic {
@@ -51,5 +52,13 @@ std::vector<uint8_t> rasterizeLines(const std::vector<Polyline>& lines, const Ca
 // <polyline> per run of visible line vertices, black, options.width pixels wide.
 std::string linesToSvg(const std::vector<Polyline>& lines, const Camera& camera, const SurfaceOcclusion* occlusion,
                        const LineDrawOptions& options = {});
+
+// The whole object-space check in one call, for tests that score ray-cast lines: the
+// isosurface iso of field (marching tetrahedra, gradient normals), its PELs with the light
+// at the camera's eye (options.light is replaced), and their line image through the camera
+// with hidden parts removed. camera: in the mesh's unit-cube coordinates, as the renderer's.
+std::vector<uint8_t> objectSpaceLineImage(const TetMesh& mesh, int field, const FieldGradients& gradients, float iso,
+                                          const Camera& camera, SurfacePelOptions options = {},
+                                          const LineDrawOptions& draw = {});
 
 }  // namespace photic

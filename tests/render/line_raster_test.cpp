@@ -134,5 +134,14 @@ TEST(LineImage, BumpySphereLinesConvergeWithTheGrid) {
   EXPECT_GT(last, 0.6);
 }
 
+TEST(LineImage, ObjectSpaceLineImageIsTheExtractPipelineInOneCall) {
+  const glm::dvec3 eye(1.2, -2.0, 1.1);
+  const Extracted e = extractLines("bumpy_sphere", 24, 0.7, eye, {0, 0, 1}, 128);
+  const TetMesh mesh = test::gridMesh(24, "bumpy_sphere", analyticField("bumpy_sphere"), 0.7);
+  const std::vector<uint8_t> mask = objectSpaceLineImage(mesh, 0, computeGradients(mesh, 0), 0.0f, e.camera);
+  EXPECT_GT(count(mask), 100u);
+  EXPECT_EQ(mask, lineImage(e));
+}
+
 }  // namespace
 }  // namespace photic
