@@ -6,6 +6,7 @@
 
 #include "mesh/io/mesh_io.h"
 #include "mesh/tet_mesh.h"
+#include <vector>
 
 namespace photic::cli {
 
@@ -24,6 +25,11 @@ void checkMeshOutput(const std::string& path);
 // a builder's double-precision output). offField: the OFF file's one field ("" = the first).
 void writeMeshOutput(const TetMesh& mesh, const RawMesh& raw, const std::string& path, VtuEncoding encoding,
                      const std::string& offField);
+void addExtractCommand(CLI::App& app);
+
+// --size WxH as the scene overrides image.width=W and image.height=H (nothing when size is
+// empty); InputError on anything else.
+void appendSizeOverrides(const std::string& size, std::vector<std::string>& overrides);
 
 // The exit code a subcommand asked for (0 unless set), e.g. `compare` missing a threshold.
 int exitCode();

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   photic::cli::addCompareCommand(app);
   photic::cli::addBenchCommand(app);
   photic::cli::addBuildCommand(app);
+  photic::cli::addExtractCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
