@@ -27,10 +27,6 @@ void writeMeshOutput(const TetMesh& mesh, const RawMesh& raw, const std::string&
                      const std::string& offField);
 void addExtractCommand(CLI::App& app);
 
-// --size WxH as the scene overrides image.width=W and image.height=H (nothing when size is
-// empty); InputError on anything else.
-void appendSizeOverrides(const std::string& size, std::vector<std::string>& overrides);
-
 // The exit code a subcommand asked for (0 unless set), e.g. `compare` missing a threshold.
 int exitCode();
 void setExitCode(int code);

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
+#include "cli/scene_setup.h"
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/scene.h"

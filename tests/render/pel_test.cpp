@@ -246,7 +246,9 @@ TEST(Pel, SkippingTheSecondSideChangesNoLine) {
     if (fast.lineMask[i]) {
       EXPECT_EQ(fast.lineStrength[i], exact.lineStrength[i]);
     }
-    if (std::isfinite(exact.lineStrength[i])) EXPECT_GE(fast.lineStrength[i], exact.lineStrength[i]);
+    if (std::isfinite(exact.lineStrength[i])) {
+      EXPECT_GE(fast.lineStrength[i], exact.lineStrength[i]);
+    }
   }
   EXPECT_LT(fastStats.pel.locates, exactStats.pel.locates);
 }
