@@ -16,6 +16,7 @@
 #include "core/scene.h"
 #include "core/scene_camera.h"
 #include "mesh/load.h"
+#include "render/line_raster.h"
 #include "render/renderer.h"
 
 namespace photic {
@@ -206,6 +207,30 @@ TEST(Pel, ParametersHaveTheirDocumentedEffects) {
   RecordProperty("fragments_alpha1", std::to_string(f1));
   RecordProperty("fragments_alpha4", std::to_string(f4));
   EXPECT_GT(f1, f4);
+}
+
+TEST(Pel, RayCastLinesConvergeToObjectSpaceLines) {
+  // The independent check of issue 6: the isosurface extracted by marching tets, its PELs in
+  // object space (Xie et al.) through the same camera, scored against the ray-cast lines,
+  // at epsilon 0.01 and beta 5 (1-pixel object-space lines against beta-wide ray-cast ones).
+  double previous = 0;
+  for (int n : {48, 64, 96}) {
+    const std::string scene =
+        gridScene("bumpy_sphere", n, kBumpyCamera, R"(, "epsilon": 0.01, "beta": 5)");
+    Prepared p(scene);
+    Frame f = p.render(scene, {"image.width=512", "image.height=512"});
+    SceneDesc desc = parseSceneText(scene, "scene", {"image.width=512", "image.height=512"});
+    Camera camera = makeCamera(desc.camera, desc.image, p.mesh.dataMin, p.mesh.dataMax,
+                               p.mesh.normalization.center, p.mesh.normalization.scale);
+    std::vector<uint8_t> reference = objectSpaceLineImage(p.mesh, 0, p.gradients, 0.0f, camera);
+    LineScores s = compareLineMasks(reference, f.lineMask, 512, 512);
+    RecordProperty("f1_2px_" + std::to_string(n), std::to_string(s.f1[1]));
+    EXPECT_GT(s.f1[1], previous) << n << "^3";
+    previous = s.f1[1];
+    if (n == 96) {
+      EXPECT_GE(s.f1[1], 0.8);
+    }
+  }
 }
 
 TEST(Pel, LinesDoNotDependOnTheThreadCount) {
