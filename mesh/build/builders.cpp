@@ -55,7 +55,7 @@ RawMesh buildFromDesc(const TetgenBuildDesc& d) {
 
   TriangleMesh surface = readSurface(d.surface);
   ClosedSurfaceReport check = prepareClosedSurface(surface, d.surface);
-  std::vector<std::pair<uint32_t, uint32_t>> crossing = selfIntersections(surface);
+  std::vector<std::pair<uint32_t, uint32_t>> crossing = selfIntersections(surface, d.surface);
   if (!crossing.empty())
     throw InputError::inFile(d.surface, "self-intersecting surface: " + std::to_string(crossing.size()) +
                                             " pairs of triangles intersect (first: triangles " +
@@ -124,7 +124,7 @@ RawMesh buildFromDesc(const ImplicitBuildDesc& d) {
 
 RawMesh buildFromDesc(const PointsBuildDesc& d) {
   PointSamples samples = readPointSamples(d.file, d.property);
-  DelaunayTets dt = delaunayTets(samples.positions);
+  DelaunayTets dt = delaunayTets(samples.positions, d.file);
   std::vector<uint32_t> vertexOf(samples.count(), UINT32_MAX);
   RawMesh raw;
   raw.source = d.file;

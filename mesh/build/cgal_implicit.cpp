@@ -36,6 +36,20 @@ RawMesh meshImplicit(const ScalarFunction& f, const ImplicitOptions& o) {
     glm::dvec3 d = glm::abs(q - mid) - half;
     return std::max(f(q) - level, std::max(d.x, std::max(d.y, d.z)));
   };
+  // Mesh_3 looks for its first surface points by shooting random rays and never stops when
+  // there is no surface: refuse a domain that no sample of a 32^3 lattice of the box hits.
+  constexpr int kLattice = 32;
+  bool hit = false;
+  for (int k = 0; k < kLattice && !hit; ++k)
+    for (int j = 0; j < kLattice && !hit; ++j)
+      for (int i = 0; i < kLattice && !hit; ++i) {
+        glm::dvec3 t = (glm::dvec3(i, j, k) + 0.5) / double(kLattice);
+        glm::dvec3 q = lo + t * (hi - lo);
+        hit = inside(Kernel::Point_3(q.x, q.y, q.z)) < 0;
+      }
+  if (!hit)
+    throw InputError("implicit: the domain f < " + std::to_string(o.level) +
+                     " is empty in the box (no sample of a 32^3 lattice lies in it): raise the level or move the box");
   CGAL::Random random(o.seed);
   CGAL::get_default_random() = CGAL::Random(o.seed);
   glm::dvec3 margin = half * 0.05;

@@ -21,7 +21,8 @@ struct ImplicitOptions {
 };
 
 // Positions of the vertices of the cells in the complex (3 per vertex, in order of first use)
-// and positively oriented tets; no fields. InputError when the domain is empty in the box.
+// and positively oriented tets; no fields. InputError when the domain is empty in the box
+// (checked on a 32^3 lattice: a domain thinner than its spacing may be refused too).
 RawMesh meshImplicit(const ScalarFunction& f, const ImplicitOptions& options);
 
 }  // namespace photic

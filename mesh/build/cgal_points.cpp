@@ -21,7 +21,7 @@ using Delaunay = CGAL::Delaunay_triangulation_3<Kernel, Tds>;
 
 }  // namespace
 
-DelaunayTets delaunayTets(const std::vector<double>& xyz) {
+DelaunayTets delaunayTets(const std::vector<double>& xyz, const std::string& name) {
   const size_t n = xyz.size() / 3;
   DelaunayTets out;
   out.duplicateOf.resize(n);
@@ -37,7 +37,7 @@ DelaunayTets delaunayTets(const std::vector<double>& xyz) {
   }
   Delaunay dt(points.begin(), points.end());  // spatially sorted insertion: deterministic
   if (dt.dimension() < 3)
-    throw InputError("points: the " + std::to_string(points.size()) + " distinct points are " +
+    throw InputError::inFile(name, "the " + std::to_string(points.size()) + " distinct samples are " +
                      (dt.dimension() <= 0 ? "fewer than 2" : dt.dimension() == 1 ? "collinear" : "coplanar") +
                      ": no tetrahedron");
   out.tets.reserve(4 * dt.number_of_finite_cells());

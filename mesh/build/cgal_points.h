@@ -3,6 +3,7 @@
 // points. No CGAL type leaves cgal_points.cpp.
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace photic {
@@ -16,8 +17,8 @@ struct DelaunayTets {
   size_t duplicates = 0;
 };
 
-// xyz: 3 doubles per point. InputError when fewer than 4 distinct points or all of them
-// coplanar (no tet).
-DelaunayTets delaunayTets(const std::vector<double>& xyz);
+// xyz: 3 doubles per point. InputError naming `name` when fewer than 4 distinct points or
+// all of them coplanar (no tet).
+DelaunayTets delaunayTets(const std::vector<double>& xyz, const std::string& name);
 
 }  // namespace photic

@@ -26,23 +26,25 @@ using Primitive = CGAL::AABB_face_graph_triangle_primitive<SurfaceMesh>;
 using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
 using Inside = CGAL::Side_of_triangle_mesh<SurfaceMesh, Kernel, CGAL::Default, Tree>;
 
-// Face i of the result is triangle i of the surface.
-SurfaceMesh toSurfaceMesh(const TriangleMesh& s) {
+// Face i of the result is triangle i of the surface. A halfedge structure cannot hold a
+// vertex where two sheets touch (closed edges do not exclude it): refused, naming it.
+SurfaceMesh toSurfaceMesh(const TriangleMesh& s, const std::string& name) {
   SurfaceMesh m;
   for (const glm::dvec3& p : s.positions) m.add_vertex(Point(p.x, p.y, p.z));
   for (size_t t = 0; t < s.triangles.size(); ++t) {
     const glm::uvec3& f = s.triangles[t];
     using V = SurfaceMesh::Vertex_index;
     if (m.add_face(V(f.x), V(f.y), V(f.z)) == SurfaceMesh::null_face())
-      throw Error("cgal_surface: triangle " + std::to_string(t) + " does not fit a manifold (prepareClosedSurface skipped?)");
+      throw InputError::inFile(name, "non-manifold surface: triangle " + std::to_string(t) +
+                                         " meets the others at a vertex where two sheets touch");
   }
   return m;
 }
 
 }  // namespace
 
-std::vector<std::pair<uint32_t, uint32_t>> selfIntersections(const TriangleMesh& surface) {
-  SurfaceMesh m = toSurfaceMesh(surface);
+std::vector<std::pair<uint32_t, uint32_t>> selfIntersections(const TriangleMesh& surface, const std::string& name) {
+  SurfaceMesh m = toSurfaceMesh(surface, name);
   std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> pairs;
   CGAL::Polygon_mesh_processing::self_intersections(faces(m), m, std::back_inserter(pairs));
   std::vector<std::pair<uint32_t, uint32_t>> out;
@@ -53,7 +55,7 @@ std::vector<std::pair<uint32_t, uint32_t>> selfIntersections(const TriangleMesh&
 }
 
 std::vector<double> signedDistance(const TriangleMesh& surface, const std::vector<double>& xyz) {
-  SurfaceMesh m = toSurfaceMesh(surface);
+  SurfaceMesh m = toSurfaceMesh(surface, "the surface");
   Tree tree(faces(m).first, faces(m).second, m);
   tree.accelerate_distance_queries();
   Inside inside(tree);

@@ -160,6 +160,7 @@ PlyVertices readPlyVertices(const std::string& path) {
     else r.checkFits(e.count, minBytes, ("PLY " + e.name + " elements").c_str());
     if (isVertex) out.columns.assign(out.names.size(), std::vector<double>(e.count));
     for (uint64_t k = 0; k < e.count; ++k) {
+      if (format == 0) s.skipSpace();  // to the element's own line
       uint64_t where = format == 0 ? s.currentLine() : r.offset();
       auto fail = [&](const std::string& message) {
         std::string m = e.name + " " + std::to_string(k) + ": " + message;
