@@ -186,6 +186,23 @@ TEST(Pel, LinesAreFeaturesOfTheFieldNotOfTheMesh) {
   EXPECT_GE(s.f1[2], 0.65);
 }
 
+TEST(Pel, LinesOnAnUnstructuredMeshOfTheSameField) {
+  // CGAL Mesh_3's mesh of {bumpy_sphere < 0.15} (about 119 k irregular tets) against the
+  // 64^3 grid: the same lines, noisier, since Green-Gauss gradients are less accurate on
+  // irregular tets (README has the numbers).
+  const std::string grid = gridScene("bumpy_sphere", 64, kBumpyCamera, "");
+  std::string cgal = grid;
+  const std::string gridKey = R"({"grid": {"points": [64,64,64], "fields": ["bumpy_sphere"]}})";
+  cgal.replace(cgal.find(gridKey), gridKey.size(),
+               R"({"implicit": {"function": "bumpy_sphere", "level": 0.15, "cell_size": 0.04}})");
+  Frame a = Prepared(grid).render(grid, {"image.width=512", "image.height=512"});
+  Frame b = Prepared(cgal).render(cgal, {"image.width=512", "image.height=512"});
+  LineScores s = compareLineMasks(a.lineMask, b.lineMask, 512, 512);
+  RecordProperty("f1_2px", std::to_string(s.f1[1]));
+  RecordProperty("f1_3px", std::to_string(s.f1[2]));
+  EXPECT_GE(s.f1[2], 0.45);
+}
+
 TEST(Pel, ParametersHaveTheirDocumentedEffects) {
   const std::string scene = gridScene("bumpy_sphere", 48, kBumpyCamera, "");
   Prepared p(scene);
