@@ -5,6 +5,7 @@
 #include <tbb/info.h>
 
 #include <algorithm>
+#include <ctime>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -34,6 +35,7 @@ struct Variant {
   std::unique_ptr<Camera> camera;
   RenderSettings settings;
   std::vector<double> seconds;  // per timed run
+  std::vector<double> cpuSeconds;  // CPU time of the process during each timed run (all threads)
   std::vector<RenderStats> stats;
 };
 
@@ -78,6 +80,14 @@ double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const size_t n = v.size();
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// CPU seconds of the process so far, all threads: unlike wall time, not inflated while other
+// programs hold the cores (the machine is shared).
+double processCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
 }
 
 // The process's resident set (VmRSS), bytes; 0 where /proc is not there.
@@ -127,9 +137,12 @@ void runBench(const BenchArgs& args) {
   for (int round = 0; round < args.warmup + args.runs; ++round) {
     for (Variant& v : variants) {
       RenderStats stats;
+      const double cpu0 = processCpuSeconds();
       v.prepared->renderer->render(*v.camera, v.settings, stats);
+      const double cpu = processCpuSeconds() - cpu0;
       if (round < args.warmup) continue;
       v.seconds.push_back(stats.seconds);
+      v.cpuSeconds.push_back(cpu);
       v.stats.push_back(stats);
     }
   }
@@ -154,7 +167,7 @@ void runBench(const BenchArgs& args) {
     bool stable = true;
     for (const RenderStats& r : v.stats) stable = stable && sameCounts(r, s);
     stepCapRays += s.stepCapRays;
-    const double med = median(v.seconds);
+    const double med = median(v.seconds), cpuMed = median(v.cpuSeconds);
     const StageSeconds& t = v.prepared->times;
     out["variants"].push_back({{"name", v.name},
                                {"sets", v.sets},
@@ -173,6 +186,8 @@ void runBench(const BenchArgs& args) {
                                  {"max", *std::max_element(v.seconds.begin(), v.seconds.end())},
                                  {"runs", v.seconds}}},
                                {"cell_steps_per_second_per_thread", med > 0 ? double(s.cellSteps) / med / threadCount : 0.0},
+                               {"cpu", {{"median", cpuMed}, {"runs", v.cpuSeconds}}},
+                               {"cell_steps_per_cpu_second", cpuMed > 0 ? double(s.cellSteps) / cpuMed : 0.0},
                                {"stages",
                                 {{"load", t.load},
                                  {"gradients", t.gradients},
@@ -190,14 +205,15 @@ void runBench(const BenchArgs& args) {
   } else {
     std::printf("bench  %s  %dx%d, %d threads, %d timed runs after %d warm-up, variants in turns\n", args.scene.c_str(),
                 out["width"].get<int>(), out["height"].get<int>(), threadCount, args.runs, args.warmup);
-    std::printf("%-16s %9s %12s %9s %9s %9s %9s %14s %7s\n", "variant", "rays", "cell steps", "iso hits", "median s",
-                "min s", "max s", "M steps/s/thr", "ratio");
+    std::printf("%-16s %9s %12s %9s %9s %9s %9s %14s %7s %14s\n", "variant", "rays", "cell steps", "iso hits",
+                "median s", "min s", "max s", "M steps/s/thr", "ratio", "M steps/cpu-s");
     for (const auto& v : out["variants"])
-      std::printf("%-16s %9llu %12llu %9llu %9.3f %9.3f %9.3f %14.1f %7.3f\n", v["name"].get<std::string>().c_str(),
+      std::printf("%-16s %9llu %12llu %9llu %9.3f %9.3f %9.3f %14.1f %7.3f %14.1f\n", v["name"].get<std::string>().c_str(),
                   v["rays"].get<unsigned long long>(), v["cell_steps"].get<unsigned long long>(),
                   v["iso_hits"].get<unsigned long long>(), v["render"]["median"].get<double>(),
                   v["render"]["min"].get<double>(), v["render"]["max"].get<double>(),
-                  v["cell_steps_per_second_per_thread"].get<double>() / 1e6, v["ratio"].get<double>());
+                  v["cell_steps_per_second_per_thread"].get<double>() / 1e6, v["ratio"].get<double>(),
+                  v["cell_steps_per_cpu_second"].get<double>() / 1e6);
     std::printf("%-16s %9s %9s %9s %9s %10s %14s %10s\n", "stages (s)", "load", "gradients", "table", "embree",
                 "first ray", "per M tets", "bytes/tet");
     for (const auto& v : out["variants"]) {

@@ -117,12 +117,13 @@ namespace detail {
 // phi(u) = a u + c u^2, c = (b - a) / 2, integrated term by term to third order; the first
 // dropped term is below max(a, b)^4 / 120 < 1e-6 for max(a, b) < kThinPiece.
 constexpr float kThinPiece = 0.1f;
+// The same series collected in powers of a (half the operations of the form in c):
+// 1 - a/3 - b/6 + a^2/15 + 3ab/40 + b^2/40 - a^3/105 - 29a^2b/1680 - ab^2/84 - b^3/336.
 inline float thinPsi(float a, float b) {
-  const float c = 0.5f * (b - a);
-  const float i1 = a * 0.5f + c * (1.0f / 3.0f);
-  const float i2 = a * a * (1.0f / 3.0f) + a * c * 0.5f + c * c * 0.2f;
-  const float i3 = a * a * a * 0.25f + a * a * c * 0.6f + a * c * c * 0.5f + c * c * c * (1.0f / 7.0f);
-  return 1.0f - i1 + 0.5f * i2 - i3 * (1.0f / 6.0f);
+  const float p0 = 1.0f + b * (-1.0f / 6.0f + b * (1.0f / 40.0f - b * (1.0f / 336.0f)));
+  const float p1 = -1.0f / 3.0f + b * (3.0f / 40.0f - b * (1.0f / 84.0f));
+  const float p2 = 1.0f / 15.0f - b * (29.0f / 1680.0f);
+  return p0 + a * (p1 + a * (p2 - a * (1.0f / 105.0f)));
 }
 }  // namespace detail
 
@@ -160,9 +161,8 @@ inline int PreIntegrator::upperBound(float s) const {
   const float alpha = x * (1.0f - x * (0.5f - x * (1.0f / 6.0f - x * (1.0f / 24.0f - x * (1.0f / 120.0f)))));
   const float zeta = 1.0f - alpha;
   const float psi = std::min(std::max(detail::thinPsi(a, b), zeta), 1.0f);
-  const glm::vec3 cf = p.c0 + uf * p.dc;
-  const glm::vec3 cb = p.c0 + ub * p.dc;
-  out = glm::vec4(cf * (1.0f - psi) + cb * (psi - zeta), alpha);
+  // cf (1 - psi) + cb (psi - zeta) with cf, cb = c0 + u dc, and 1 - zeta = alpha.
+  out = glm::vec4(p.c0 * alpha + p.dc * (uf * (1.0f - psi) + ub * (psi - zeta)), alpha);
   return true;
 }
 

@@ -200,7 +200,7 @@ void Renderer::isoHit(const RenderSettings& s, const IsoHit& h, glm::vec4& acc, 
   }
 }
 
-template <bool kVolume, bool kIso, bool kLog>
+template <bool kVolume, bool kIso, bool kLog, bool kChords>
 void Renderer::traceRay(const Ray& ray, float tStart, const RenderSettings& s, PixelOut& out, RenderStats& stats,
                         std::vector<TraceStep>* log) const {
   const int isoCount = static_cast<int>(s.isosurfaces.size());
@@ -310,8 +310,10 @@ void Renderer::traceRay(const Ray& ray, float tStart, const RenderSettings& s, P
         ta = tStart;
         piece = -1;
       }
-      out.walkLength += double(tOut) - double(ta);
-      ++out.segments;
+      if constexpr (kChords) {
+        out.walkLength += double(tOut) - double(ta);
+        ++out.segments;
+      }
       if constexpr (kIso) {
         // Isosurface crossings in this segment, in ray order; (s >= value) decides the side,
         // so a vertex exactly at the isovalue is crossed once.
@@ -494,7 +496,7 @@ Renderer::ChordCheck Renderer::checkChords(const Ray& ray) const {
   s.maxSteps = 1 << 22;
   PixelOut out;
   RenderStats st;
-  traceRay<false, false, false>(ray, 0.0f, s, out, st, nullptr);
+  traceRay<false, false, false, true>(ray, 0.0f, s, out, st, nullptr);
   check.walkLength = out.walkLength;
   check.walkSegments = out.segments;
   check.stepCap = out.stepCap;

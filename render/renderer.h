@@ -130,7 +130,8 @@ class Renderer {
     float tStart;         // ray parameter of the eye (depths are measured from there)
   };
   void isoHit(const RenderSettings& s, const IsoHit& hit, glm::vec4& acc, PixelOut& out) const;
-  template <bool kVolume, bool kIso, bool kLog>
+  // kChords: sum the in-mesh length (for checkChords only).
+  template <bool kVolume, bool kIso, bool kLog, bool kChords = false>
   void traceRay(const Ray& ray, float tStart, const RenderSettings& s, PixelOut& out, RenderStats& stats,
                 std::vector<TraceStep>* log) const;
   void dispatch(const Ray& ray, float tStart, const RenderSettings& s, PixelOut& out, RenderStats& stats,

@@ -36,7 +36,8 @@ TEST(BenchCli, JsonHasEveryFieldAndCountsMatchRender) {
   ASSERT_EQ(j["variants"].size(), 3u);
   for (const auto& v : j["variants"]) {
     for (const char* key : {"name", "rays", "cell_steps", "iso_hits", "render", "cell_steps_per_second_per_thread",
-                            "stages", "bytes_per_tet", "ratio", "counts_equal_across_runs"})
+                            "stages", "bytes_per_tet", "ratio", "counts_equal_across_runs", "cpu",
+                            "cell_steps_per_cpu_second"})
       EXPECT_TRUE(v.contains(key)) << key;
     for (const char* key : {"median", "min", "max", "runs"}) EXPECT_TRUE(v["render"].contains(key)) << key;
     for (const char* key : {"load", "gradients", "table", "embree", "first_ray"})
