@@ -19,11 +19,22 @@ void appendSizeOverrides(const std::string& size, std::vector<std::string>& over
   overrides.push_back("image.height=" + std::to_string(h));
 }
 
+namespace {
+template <class T>
+double arrayBytes(const std::vector<T>& v) {
+  return double(v.capacity()) * sizeof(T);
+}
+}  // namespace
+
 double PreparedScene::bytesPerTet() const {
   const double tets = double(mesh.tetCount());
   if (tets == 0) return 0.0;
-  return (double(renderFootprint(mesh).totalBytes) + double(renderer->entryScene().bytes()) +
-          double(renderer->cellBytes())) / tets;
+  double bytes = arrayBytes(mesh.positions) + arrayBytes(mesh.tets) + arrayBytes(mesh.neighbors) +
+                 arrayBytes(mesh.boundaryFaces) + arrayBytes(mesh.barycentric) + arrayBytes(mesh.insphere) +
+                 arrayBytes(gradients.tetGradient) + arrayBytes(gradients.vertexGradient);
+  for (const Field& f : mesh.fields) bytes += arrayBytes(f.values);
+  bytes += double(renderer->ownBytes()) + double(renderer->entryScene().bytes());
+  return bytes / tets;
 }
 
 std::unique_ptr<PreparedScene> prepareScene(const SceneDesc& scene) {
@@ -43,6 +54,10 @@ std::unique_ptr<PreparedScene> prepareScene(const SceneDesc& scene) {
   stage.reset();
   p->renderer = std::make_unique<Renderer>(p->mesh, p->gradients, p->field, *p->pre);
   p->times.embree = stage.seconds();
+  // The renderer reads neither (40 bytes per tet): not resident while rendering. (If it ever
+  // needs them, e.g. barycentric coordinates at an isosurface hit, drop them from here.)
+  std::vector<glm::mat3>().swap(p->mesh.barycentric);
+  std::vector<float>().swap(p->mesh.insphere);
   p->times.firstRay = all.seconds();
   return p;
 }

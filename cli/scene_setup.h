@@ -32,8 +32,8 @@ struct PreparedScene {
   PreparedScene(const PreparedScene&) = delete;
   PreparedScene& operator=(const PreparedScene&) = delete;
 
-  // Bytes resident per tet while rendering: the mesh's arrays, Embree's buffers and the
-  // renderer's own records (Embree's BVH not included).
+  // Bytes resident per tet while rendering: the arrays of the mesh, the gradients and the
+  // renderer as allocated, and Embree's buffers with an estimate of its BVH.
   double bytesPerTet() const;
 };
 

@@ -91,6 +91,7 @@ struct TraceStep {
 class Renderer {
  public:
   // Keeps references: mesh, gradients and the pre-integrator must outlive the renderer.
+  // Reads neither mesh.barycentric nor mesh.insphere (cli/scene_setup frees them once built).
   Renderer(const TetMesh& mesh, const FieldGradients& gradients, int field, const PreIntegrator& preintegrator);
 
   // progress, when given, is called now and then with (tiles done, tiles in all), from one
@@ -113,8 +114,8 @@ class Renderer {
   ChordCheck checkChords(const Ray& ray) const;
 
   const EntryScene& entryScene() const { return entry_; }
-  // Bytes of the walk's per-tet records (its per-vertex copy is in renderFootprint()).
-  uint64_t cellBytes() const { return cells_.size() * sizeof(WalkCell); }
+  // Bytes of the renderer's own arrays: the walk's per-tet records and per-vertex copy.
+  uint64_t ownBytes() const { return cells_.capacity() * sizeof(WalkCell) + vertices_.capacity() * sizeof(glm::vec4); }
   const TetMesh& mesh() const { return mesh_; }
 
  private:
