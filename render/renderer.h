@@ -101,6 +101,7 @@ struct TraceStep {
 class Renderer {
  public:
   // Keeps references: mesh, gradients and the pre-integrator must outlive the renderer.
+  // Reads neither mesh.barycentric nor mesh.insphere (cli/scene_setup frees them once built).
   Renderer(const TetMesh& mesh, const FieldGradients& gradients, int field, const PreIntegrator& preintegrator);
 
   // progress, when given, is called now and then with (tiles done, tiles in all), from one
@@ -123,8 +124,8 @@ class Renderer {
   ChordCheck checkChords(const Ray& ray) const;
 
   const EntryScene& entryScene() const { return entry_; }
-  // Bytes of the walk's per-tet records (its per-vertex copy is in renderFootprint()).
-  uint64_t cellBytes() const { return cells_.size() * sizeof(WalkCell); }
+  // Bytes of the renderer's own arrays: the walk's per-tet records and per-vertex copy.
+  uint64_t ownBytes() const { return cells_.capacity() * sizeof(WalkCell) + vertices_.capacity() * sizeof(glm::vec4); }
   const TetMesh& mesh() const { return mesh_; }
 
  private:
@@ -147,14 +148,15 @@ class Renderer {
     glm::vec3 origin, u, v, direction;  // the ray's frame: origin, image-plane axes, direction
     float tStart;         // ray parameter of the eye (depths are measured from there)
   };
-  template <bool kVolume, bool kIso, bool kLog>
+  // An isosurface crossing: the line test, the surface and its first-hit layers.
+  void isoHit(const RenderSettings& s, const View& view, const IsoHit& hit, glm::vec4& acc, PixelOut& out,
+              RenderStats& stats) const;
+  // kChords: sum the in-mesh length (for checkChords only).
+  template <bool kVolume, bool kIso, bool kLog, bool kChords = false>
   void traceRay(const Ray& ray, float tStart, const RenderSettings& s, const View& view, PixelOut& out,
                 RenderStats& stats, std::vector<TraceStep>* log) const;
   void dispatch(const Ray& ray, float tStart, const RenderSettings& s, const View& view, PixelOut& out,
                 RenderStats& stats, std::vector<TraceStep>* log) const;
-  // An isosurface crossing: the line test, the surface and its first-hit layers.
-  void isoHit(const RenderSettings& s, const View& view, const IsoHit& hit, glm::vec4& acc, PixelOut& out,
-              RenderStats& stats) const;
   float startDistance(const Ray& ray) const;
   double facePlaneT(const Ray& ray, uint32_t faceCode) const;
   float boundaryT(const glm::vec3& origin, const glm::vec3& direction, uint32_t faceCode, float fallback) const;
