@@ -37,57 +37,103 @@ struct PelDetector::Stencil {
   glm::vec3 p[4], grad[4];
 };
 
-PelDetector::PelDetector(const TetMesh& mesh, const FieldGradients& gradients) : mesh_(mesh), gradients_(gradients) {
-  vertexRadius_.assign(mesh.vertexCount(), 0.0f);
+PelDetector::PelDetector(const TetMesh& mesh, const FieldGradients& gradients) : mesh_(mesh) {
+  std::vector<float> radius(mesh.vertexCount(), 0.0f);
   std::vector<uint32_t> n(mesh.vertexCount(), 0);
   for (size_t t = 0; t < mesh.tetCount(); ++t)
     for (int k = 0; k < 4; ++k) {
-      vertexRadius_[mesh.tets[t][k]] += mesh.insphere[t];
+      radius[mesh.tets[t][k]] += mesh.insphere[t];
       ++n[mesh.tets[t][k]];
     }
+  vertexData_.resize(mesh.vertexCount());
   for (size_t v = 0; v < n.size(); ++v)
-    if (n[v]) vertexRadius_[v] /= float(n[v]);
+    vertexData_[v] = glm::vec4(gradients.vertexGradient[v], n[v] ? radius[v] / float(n[v]) : 0.0f);
+}
+
+// One step of a point-location walk: kFound (grad, radius set), kOutside, or kMoved (t is the
+// next tet, previous the one left).
+PelDetector::Step PelDetector::step(const glm::vec3& p, uint32_t& t, uint32_t& previous, glm::vec3& grad,
+                                    float& radius) const {
+  const glm::uvec4 q = cells_ ? cells_[2 * size_t(t)] : mesh_.tets[t];
+  auto neighbor = [&](int f) {
+    return cells_ ? cells_[2 * size_t(t) + 1][f] : mesh_.neighbors[faceCode(t, uint32_t(f))];
+  };
+  int face = 0;
+  const glm::vec3 l = mesh_.barycentric[t] * (p - mesh_.positions[q[0]]);
+  // A zero-volume tet has B = 0, so l = 0: only then is its radius read (one array less).
+  if (l.x != 0.0f || l.y != 0.0f || l.z != 0.0f || mesh_.insphere[t] > 0.0f) {
+    const float lambda[4] = {1.0f - l.x - l.y - l.z, l.x, l.y, l.z};
+    for (int k = 1; k < 4; ++k)
+      if (lambda[k] < lambda[face]) face = k;
+    // Inclusive, so that a point on a shared face is found from either side.
+    if (lambda[face] >= -1e-6f) {
+      glm::vec4 blend(0.0f);
+      for (int k = 0; k < 4; ++k) blend += std::max(lambda[k], 0.0f) * vertexData_[q[k]];
+      grad = glm::vec3(blend);
+      radius = blend.w;
+      return Step::Found;
+    }
+  } else {
+    // No barycentric frame: pass through by the first face that does not lead back (its
+    // neighbours are where the point can be).
+    for (face = 0; face < 4; ++face) {
+      const uint32_t nb = neighbor(face);
+      if (nb != kBoundary && codeTet(nb) != previous) break;
+    }
+    if (face == 4) return Step::Outside;
+  }
+  const uint32_t nb = neighbor(face);
+  if (nb == kBoundary) return Step::Outside;
+  previous = t;
+  t = codeTet(nb);
+  return Step::Moved;
 }
 
 uint32_t PelDetector::locate(const glm::vec3& p, uint32_t start, glm::vec3& grad, PelStats& stats,
                              float* radius) const {
   ++stats.locates;
   uint32_t t = start, previous = kBoundary;
-  for (int step = 0; step < kPelMaxLocateSteps; ++step) {
+  float r = 0.0f;
+  for (int i = 0; i < kPelMaxLocateSteps; ++i) {
     ++stats.locateSteps;
-    const glm::uvec4 q = mesh_.tets[t];
-    int face = 0;
-    if (mesh_.insphere[t] > 0.0f) {
-      const glm::vec3 l = mesh_.barycentric[t] * (p - mesh_.positions[q[0]]);
-      const float lambda[4] = {1.0f - l.x - l.y - l.z, l.x, l.y, l.z};
-      for (int k = 1; k < 4; ++k)
-        if (lambda[k] < lambda[face]) face = k;
-      // Inclusive, so that a point on a shared face is found from either side.
-      if (lambda[face] >= -1e-6f) {
-        grad = glm::vec3(0.0f);
-        for (int k = 0; k < 4; ++k) grad += std::max(lambda[k], 0.0f) * gradients_.vertexGradient[q[k]];
-        if (radius) {
-          *radius = 0.0f;
-          for (int k = 0; k < 4; ++k) *radius += std::max(lambda[k], 0.0f) * vertexRadius_[q[k]];
-        }
-        return t;
-      }
-    } else {
-      // A zero-volume tet has no barycentric frame: pass through it by the first face that
-      // does not lead back (its neighbours are where the point can be).
-      for (face = 0; face < 4; ++face) {
-        const uint32_t nb = mesh_.neighbors[faceCode(t, uint32_t(face))];
-        if (nb != kBoundary && codeTet(nb) != previous) break;
-      }
-      if (face == 4) break;
+    const Step st = step(p, t, previous, grad, r);
+    if (st == Step::Found) {
+      if (radius) *radius = r;
+      return t;
     }
-    const uint32_t nb = mesh_.neighbors[faceCode(t, uint32_t(face))];
-    if (nb == kBoundary) break;
-    previous = t;
-    t = codeTet(nb);
+    if (st == Step::Outside) break;
   }
   ++stats.outside;
   return kBoundary;
+}
+
+void PelDetector::locate4(const glm::vec3 p[4], const uint32_t start[4], uint32_t found[4], glm::vec3 grad[4],
+                          PelStats& stats) const {
+  // The four walks in turns, step by step: they are independent, so the memory accesses of
+  // one overlap those of the others. The same results and counts as four locate() calls.
+  uint32_t t[4], previous[4];
+  int steps[4] = {0, 0, 0, 0};
+  bool active[4];
+  for (int k = 0; k < 4; ++k) {
+    t[k] = start[k];
+    previous[k] = kBoundary;
+    found[k] = kBoundary;
+    active[k] = true;
+  }
+  stats.locates += 4;
+  for (int remaining = 4; remaining > 0;) {
+    for (int k = 0; k < 4; ++k) {
+      if (!active[k]) continue;
+      ++stats.locateSteps;
+      float r;
+      const Step st = step(p[k], t[k], previous[k], grad[k], r);
+      if (st == Step::Moved && ++steps[k] < kPelMaxLocateSteps) continue;
+      if (st == Step::Found) found[k] = t[k];
+      else ++stats.outside;
+      active[k] = false;
+      --remaining;
+    }
+  }
 }
 
 void PelDetector::buildStencil(const Sample& c, const PelSpec& spec, Stencil& st, PelStats& stats,
@@ -115,12 +161,13 @@ void PelDetector::buildStencil(const Sample& c, const PelSpec& spec, Stencil& st
   }
   st.delta = spec.alpha * r;
   const glm::vec3 dirs[4] = {st.u, -st.u, st.v, -st.v};
+  uint32_t start[4];
   for (int k = 0; k < 4; ++k) {
     st.p[k] = c.p + st.delta * dirs[k];
-    const uint32_t start = near && near->inside[k] ? near->tet[k] : c.tet;
-    st.tet[k] = locate(st.p[k], start, st.grad[k], stats);
-    st.inside[k] = st.tet[k] != kBoundary;
+    start[k] = near && near->inside[k] ? near->tet[k] : c.tet;
   }
+  locate4(st.p, start, st.tet, st.grad, stats);
+  for (int k = 0; k < 4; ++k) st.inside[k] = st.tet[k] != kBoundary;
 }
 
 glm::vec3 PelDetector::illuminationGradient(const Sample& c, const Stencil& st, const glm::vec3& light,

@@ -77,6 +77,11 @@ class PelDetector {
   // Keeps references; needs mesh.barycentric and mesh.insphere (TetMesh::computeGeometry).
   PelDetector(const TetMesh& mesh, const FieldGradients& gradients);
 
+  // Optional: the walk's per-tet records, 2 uvec4 per tet (the 4 vertex ids, then the 4
+  // neighbour codes as in TetMesh::neighbors), so that a location step reads one cache line
+  // instead of two. Must outlive the detector.
+  void useCells(const glm::uvec4* cells) { cells_ = cells; }
+
   // x: the hit (unit cube), in tet; eye: the PEL light at the viewer; pixelSize: d_p at x.
   PelResult evaluate(const glm::vec3& x, uint32_t tet, const glm::vec3& eye, float pixelSize, const PelSpec& spec,
                      PelStats& stats) const;
@@ -94,13 +99,20 @@ class PelDetector {
     float radius = 0.0f;
   };
   struct Stencil;
+  enum class Step { Found, Moved, Outside };
+  Step step(const glm::vec3& p, uint32_t& t, uint32_t& previous, glm::vec3& grad, float& radius) const;
+  // Four locations at once (interleaved walks); found[k] = kBoundary when outside.
+  void locate4(const glm::vec3 p[4], const uint32_t start[4], uint32_t found[4], glm::vec3 grad[4],
+               PelStats& stats) const;
   void buildStencil(const Sample& center, const PelSpec& spec, Stencil& st, PelStats& stats,
                     const Stencil* near = nullptr) const;
   glm::vec3 illuminationGradient(const Sample& center, const Stencil& st, const glm::vec3& light, bool& ok) const;
 
   const TetMesh& mesh_;
-  const FieldGradients& gradients_;
-  std::vector<float> vertexRadius_;  // mean insphere radius of the incident tets
+  const glm::uvec4* cells_ = nullptr;
+  // Per vertex, what a located sample blends: the Green-Gauss gradient (xyz) and the mean
+  // insphere radius of the incident tets (w), in one load.
+  std::vector<glm::vec4> vertexData_;
 };
 
 }  // namespace photic

@@ -167,6 +167,9 @@ Renderer::Renderer(const TetMesh& mesh, const FieldGradients& gradients, int fie
   for (size_t t = 0; t < cells_.size(); ++t)
     cells_[t] = WalkCell{mesh.tets[t], glm::uvec4(mesh.neighbors[4 * t], mesh.neighbors[4 * t + 1],
                                                   mesh.neighbors[4 * t + 2], mesh.neighbors[4 * t + 3])};
+  // The PEL test's point-location walks read the same records.
+  static_assert(sizeof(WalkCell) == 2 * sizeof(glm::uvec4));
+  pel_.useCells(reinterpret_cast<const glm::uvec4*>(cells_.data()));
   boundsLo_ = glm::vec3(INFINITY);
   boundsHi_ = glm::vec3(-INFINITY);
   for (const glm::vec3& p : mesh.positions) {
