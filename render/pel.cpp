@@ -50,7 +50,7 @@ PelDetector::PelDetector(const TetMesh& mesh, const FieldGradients& gradients) :
     vertexData_[v] = glm::vec4(gradients.vertexGradient[v], n[v] ? radius[v] / float(n[v]) : 0.0f);
 }
 
-// One step of a point-location walk: kFound (grad, radius set), kOutside, or kMoved (t is the
+// One step of a point-location walk: Found (grad, radius set), Outside, or Moved (t is the
 // next tet, previous the one left).
 PelDetector::Step PelDetector::step(const glm::vec3& p, uint32_t& t, uint32_t& previous, glm::vec3& grad,
                                     float& radius) const {
