@@ -234,7 +234,10 @@ PelResult PelDetector::evaluate(const glm::vec3& x, uint32_t tet, const glm::vec
       }
       return vmax;
     };
-    const float vmax = sideMax(gamma, !spec.exactStrength, &st);
+    // strength <= v1 (|grad I| >= 0 on the sides): a weak v1 rules the hit out before any
+    // side is evaluated, and v1 is then the bound reported.
+    const bool weak = !spec.exactStrength && v1 * measureScale <= spec.epsilon;
+    const float vmax = weak ? 0.0f : sideMax(gamma, !spec.exactStrength, &st);
     if (vmax == -INFINITY) continue;
     const float strength = v1 - vmax;
     const float scaled = strength * scale * scale;
