@@ -5,9 +5,9 @@
 #include <cstdio>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <unistd.h>
 
 #include "cli/commands.h"
+#include "cli/progress_bar.h"
 #include "cli/scene_setup.h"
 #include "core/error.h"
 #include "core/file_io.h"
@@ -44,10 +44,7 @@ void runRender(const RenderArgs& args) {
   const Renderer& renderer = *prepared->renderer;
   const StageSeconds& times = prepared->times;
   Camera camera = sceneCamera(scene, mesh);
-  RenderSettings settings = makeRenderSettings(scene, mesh.normalization);
-  // An EXR carries the strength layers: compute them in full where a line is ruled out early.
-  if (lowerExtension(output) == ".exr")
-    for (IsoSpec& iso : settings.isosurfaces) iso.pel.exactStrength = true;
+  RenderSettings settings = frameSettings(scene, mesh, output);
 
   if (!args.pixel.empty()) {
     int x = -1, y = -1;
@@ -68,25 +65,11 @@ void runRender(const RenderArgs& args) {
     return;
   }
 
-  // A progress bar on a terminal, for renders longer than a second.
-  const bool showProgress = !args.quiet && ::isatty(STDERR_FILENO);
-  Timer renderTimer;
-  double lastShown = 0;
-  bool shown = false;
-  Renderer::Progress progress = [&](int done, int total) {
-    const double t = renderTimer.seconds();
-    if (t < 1.0 || (t - lastShown < 0.1 && done < total)) return;
-    lastShown = t;
-    shown = true;
-    const double f = double(done) / total;
-    const int width = 30, filled = static_cast<int>(f * width);
-    std::fprintf(stderr, "\rrendering [%.*s%*s] %3.0f%%  ETA %.1f s ", filled, "##############################",
-                 width - filled, "", 100.0 * f, f > 0 ? t * (1.0 - f) / f : 0.0);
-    std::fflush(stderr);
-  };
+  ProgressBar bar("rendering", !args.quiet);
+  Renderer::Progress progress = [&](int done, int total) { bar.update(double(done) / total); };
   RenderStats stats;
-  Frame frame = renderer.render(camera, settings, stats, showProgress ? progress : Renderer::Progress());
-  if (shown) std::fprintf(stderr, "\r%60s\r", "");
+  Frame frame = renderer.render(camera, settings, stats, bar.enabled() ? progress : Renderer::Progress());
+  bar.clear();
   Timer stage;
   ImageMetadata meta;
   meta.sceneJson = sceneToJson(scene);

@@ -1,8 +1,10 @@
 #include "cli/scene_setup.h"
 
 #include <cstdio>
+#include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/file_io.h"
 #include "core/scene_camera.h"
 #include "core/timer.h"
 #include "mesh/load.h"
@@ -26,6 +28,29 @@ double PreparedScene::bytesPerTet() const {
           double(renderer->cellBytes())) / tets;
 }
 
+namespace {
+
+std::string tableKeyOf(const SceneDesc& scene) {
+  const nlohmann::json j = nlohmann::json::parse(sceneToJson(scene));
+  return j["transfer_function"].dump() + " " + std::to_string(scene.render.tableSize);
+}
+
+std::unique_ptr<PreIntegrator> makeTable(const SceneDesc& scene, const PreparedScene& p) {
+  const Field& f = p.mesh.fields[size_t(p.field)];
+  return std::make_unique<PreIntegrator>(makeTransferFunction(scene.transferFunction, f.minValue, f.maxValue),
+                                         scene.render.tableSize);
+}
+
+}  // namespace
+
+bool refreshTable(PreparedScene& prepared, const SceneDesc& scene) {
+  std::string key = tableKeyOf(scene);
+  if (key == prepared.tableKey) return false;
+  *prepared.pre = std::move(*makeTable(scene, prepared));
+  prepared.tableKey = std::move(key);
+  return true;
+}
+
 std::unique_ptr<PreparedScene> prepareScene(const SceneDesc& scene) {
   auto p = std::make_unique<PreparedScene>();
   Timer all, stage;
@@ -36,9 +61,8 @@ std::unique_ptr<PreparedScene> prepareScene(const SceneDesc& scene) {
   p->gradients = computeGradients(p->mesh, p->field);
   p->times.gradients = stage.seconds();
   stage.reset();
-  const Field& f = p->mesh.fields[size_t(p->field)];
-  p->pre = std::make_unique<PreIntegrator>(makeTransferFunction(scene.transferFunction, f.minValue, f.maxValue),
-                                           scene.render.tableSize);
+  p->pre = makeTable(scene, *p);
+  p->tableKey = tableKeyOf(scene);
   p->times.table = stage.seconds();
   stage.reset();
   p->renderer = std::make_unique<Renderer>(p->mesh, p->gradients, p->field, *p->pre);
@@ -50,6 +74,14 @@ std::unique_ptr<PreparedScene> prepareScene(const SceneDesc& scene) {
 Camera sceneCamera(const SceneDesc& scene, const TetMesh& mesh) {
   return makeCamera(scene.camera, scene.image, mesh.dataMin, mesh.dataMax, mesh.normalization.center,
                     mesh.normalization.scale);
+}
+
+RenderSettings frameSettings(const SceneDesc& scene, const TetMesh& mesh, const std::string& output) {
+  RenderSettings settings = makeRenderSettings(scene, mesh.normalization);
+  // An EXR carries the strength layers: compute them in full where a line is ruled out early.
+  if (lowerExtension(output) == ".exr")
+    for (IsoSpec& iso : settings.isosurfaces) iso.pel.exactStrength = true;
+  return settings;
 }
 
 }  // namespace photic::cli

@@ -28,6 +28,7 @@ struct PreparedScene {
   std::unique_ptr<PreIntegrator> pre;
   std::unique_ptr<Renderer> renderer;
   StageSeconds times;
+  std::string tableKey;  // the transfer function and table size the table was built for
   PreparedScene() = default;
   PreparedScene(const PreparedScene&) = delete;
   PreparedScene& operator=(const PreparedScene&) = delete;
@@ -38,8 +39,13 @@ struct PreparedScene {
 };
 
 std::unique_ptr<PreparedScene> prepareScene(const SceneDesc& scene);
+// Rebuilds the pre-integration table in place (the renderer keeps a reference to it) when
+// the scene's transfer function or render.table_size differ from the table's; true if it did.
+bool refreshTable(PreparedScene& prepared, const SceneDesc& scene);
 
 // The frame's camera and settings for a scene on a prepared mesh.
 Camera sceneCamera(const SceneDesc& scene, const TetMesh& mesh);
+// The frame's settings; an output with layers (.exr) gets the line strengths in full.
+RenderSettings frameSettings(const SceneDesc& scene, const TetMesh& mesh, const std::string& output);
 
 }  // namespace photic::cli
