@@ -13,6 +13,7 @@ namespace photic::cli {
 void addInfoCommand(CLI::App& app);
 void addConvertCommand(CLI::App& app);
 void addRenderCommand(CLI::App& app);
+void addSweepCommand(CLI::App& app);
 void addCompareCommand(CLI::App& app);
 void addBenchCommand(CLI::App& app);
 void addBuildCommand(CLI::App& app);

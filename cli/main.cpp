@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   photic::cli::addInfoCommand(app);
   photic::cli::addConvertCommand(app);
   photic::cli::addRenderCommand(app);
+  photic::cli::addSweepCommand(app);
   photic::cli::addCompareCommand(app);
   photic::cli::addBenchCommand(app);
   photic::cli::addBuildCommand(app);

@@ -1,0 +1,476 @@
+// photic sweep scene.json --vary KEY=VALUES ... -o outdir: many frames of one scene, the mesh
+// prepared once, with a manifest, a contact sheet, and restarts that redo only what is missing.
+#include <tbb/global_control.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "cli/commands.h"
+#include "cli/progress_bar.h"
+#include "cli/scene_setup.h"
+#include "core/error.h"
+#include "core/file_io.h"
+#include "core/scene.h"
+#include "core/timer.h"
+#include "core/version.h"
+#include "render/contact_sheet.h"
+#include "render/image_output.h"
+
+namespace photic::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+using OrderedJson = nlohmann::ordered_json;
+
+struct SweepArgs {
+  std::string scene, outdir, table, size, format;
+  std::vector<std::string> varies, sets;
+  int threads = 0;
+  bool quiet = false, json = false, force = false;
+};
+
+// Keys varied together: one --vary (one key), or a --table (its header). rows[r][k] is the
+// value text of keys[k] in row r, as --set takes it (JSON, or a bare string).
+struct Axis {
+  std::vector<std::string> keys;
+  std::vector<std::vector<std::string>> rows;
+  std::vector<std::string> rowSource;  // for messages: "--vary KEY=VALUES" or "table.csv:LINE"
+};
+
+// Splits at commas outside brackets and quotes, so a value may be a JSON array: 1,[0,1,0],3.
+std::vector<std::string> splitTopLevel(const std::string& text, char sep) {
+  std::vector<std::string> parts(1);
+  int depth = 0;
+  bool quoted = false;
+  for (char c : text) {
+    if (c == '"') quoted = !quoted;
+    if (!quoted && (c == '[' || c == '{')) ++depth;
+    if (!quoted && (c == ']' || c == '}')) --depth;
+    if (c == sep && depth == 0 && !quoted)
+      parts.emplace_back();
+    else
+      parts.back() += c;
+  }
+  return parts;
+}
+
+bool parseNumber(const std::string& s, double& v) {
+  if (s.empty()) return false;
+  char* end = nullptr;
+  v = std::strtod(s.c_str(), &end);
+  return end == s.c_str() + s.size() && std::isfinite(v);
+}
+
+// "a:b:step" (inclusive of b within rounding) or "v1,v2,...".
+std::vector<std::string> parseValues(const std::string& key, const std::string& text) {
+  const std::string where = "--vary " + key + "=" + text;
+  std::vector<std::string> range = splitTopLevel(text, ':');
+  double lo = 0, hi = 0, step = 0;
+  if (range.size() == 3 && parseNumber(range[0], lo) && parseNumber(range[1], hi) && parseNumber(range[2], step)) {
+    if (step == 0 || (hi - lo) / step < 0)
+      throw InputError(where + ": a range a:b:step needs a step that goes from a towards b");
+    // Inclusive end within rounding: 0.3:0.9:0.15 gives 0.9 although 0.3 + 4 * 0.15 > 0.9.
+    const double count = std::floor((hi - lo) / step + 1e-9) + 1;
+    if (count > 100000) throw InputError(where + ": the range has more than 100000 values");
+    std::vector<std::string> values;
+    for (int i = 0; i < int(count); ++i) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.12g", lo + i * step);  // 12 digits: 0.3 + 2 * 0.15 prints 0.6
+      values.emplace_back(buf);
+    }
+    return values;
+  }
+  if (range.size() != 1) throw InputError(where + ": expected a list v1,v2,... or a range a:b:step of numbers");
+  std::vector<std::string> values = splitTopLevel(text, ',');
+  for (const std::string& v : values)
+    if (v.empty()) throw InputError(where + ": empty value in the list");
+  return values;
+}
+
+Axis varyAxis(const std::string& vary) {
+  const size_t eq = vary.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == vary.size())
+    throw InputError("--vary " + vary + ": expected KEY=VALUES, e.g. isosurfaces.0.pel.alpha=1,4,8 or camera.azimuth=0:90:30");
+  Axis a;
+  a.keys = {vary.substr(0, eq)};
+  for (std::string& v : parseValues(a.keys[0], vary.substr(eq + 1))) {
+    a.rows.push_back({std::move(v)});
+    a.rowSource.push_back("--vary " + vary);
+  }
+  return a;
+}
+
+// RFC 4180 CSV: fields in double quotes may hold commas, quotes ("") and line breaks.
+std::vector<std::pair<int, std::vector<std::string>>> readCsv(const std::string& path) {
+  const std::string text = readFileBytes(path);
+  std::vector<std::pair<int, std::vector<std::string>>> rows;
+  std::vector<std::string> row(1);
+  int line = 1, rowLine = 1;
+  bool quoted = false, any = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"') row.back() += text[++i];
+      else if (c == '"') quoted = false;
+      else row.back() += c;
+      line += c == '\n';
+    } else if (c == '"') {
+      quoted = any = true;
+    } else if (c == ',') {
+      row.emplace_back();
+      any = true;
+    } else if (c == '\n' || c == '\r') {
+      if (c == '\r' && i + 1 < text.size() && text[i + 1] == '\n') ++i;
+      if (any) rows.emplace_back(rowLine, std::move(row));
+      row.assign(1, "");
+      any = false;
+      rowLine = ++line;
+    } else {
+      row.back() += c;
+      any = true;
+    }
+  }
+  if (quoted) throw InputError(path + ":" + std::to_string(rowLine) + ": unterminated quoted field");
+  if (any) rows.emplace_back(rowLine, std::move(row));
+  return rows;
+}
+
+Axis tableAxis(const std::string& path) {
+  auto rows = readCsv(path);
+  if (rows.size() < 2) throw InputError(path + ": expected a header of scene keys and at least one row of values");
+  Axis a;
+  a.keys = rows[0].second;
+  for (const std::string& k : a.keys)
+    if (k.empty()) throw InputError(path + ":" + std::to_string(rows[0].first) + ": empty key in the header");
+  for (size_t r = 1; r < rows.size(); ++r) {
+    const std::string where = path + ":" + std::to_string(rows[r].first);
+    if (rows[r].second.size() != a.keys.size())
+      throw InputError(where + ": expected " + std::to_string(a.keys.size()) + " values (one per key of the header), found " +
+                       std::to_string(rows[r].second.size()));
+    a.rows.push_back(rows[r].second);
+    a.rowSource.push_back(where);
+  }
+  return a;
+}
+
+// One frame of the sweep: the varied keys' values, and the scene they give.
+struct Combination {
+  std::vector<std::string> values;  // one per key of the sweep, in the order of SweepPlan::keys
+  std::vector<std::string> sources;
+  SceneDesc scene;
+  std::string hash;  // of the scene and the format: a manifest entry with it is this frame
+};
+
+struct SweepPlan {
+  std::vector<std::string> keys;
+  std::vector<Combination> frames;
+  int columns = 1;  // of the contact sheet
+  std::string extension;
+};
+
+std::string fnv1a(const std::string& bytes) {
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : bytes) h = (h ^ c) * 1099511628211ull;
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", (unsigned long long)h);
+  return buf;
+}
+
+std::string joined(const std::vector<std::string>& parts, const std::string& sep) {
+  std::string out;
+  for (size_t i = 0; i < parts.size(); ++i) out += (i ? sep : "") + parts[i];
+  return out;
+}
+
+// Every frame's scene, parsed before anything renders: a bad key or value stops the sweep here.
+SweepPlan planSweep(const SweepArgs& args) {
+  std::vector<Axis> axes;
+  if (!args.table.empty()) axes.push_back(tableAxis(args.table));
+  for (const std::string& v : args.varies) axes.push_back(varyAxis(v));
+  if (axes.empty()) throw InputError("nothing to sweep: give --vary KEY=VALUES or --table FILE");
+  SweepPlan plan;
+  for (const Axis& a : axes)
+    for (const std::string& k : a.keys) {
+      if (std::find(plan.keys.begin(), plan.keys.end(), k) != plan.keys.end())
+        throw InputError("the key " + k + " is varied twice");
+      for (const std::string& s : args.sets)
+        if (s.compare(0, k.size() + 1, k + "=") == 0) throw InputError("the key " + k + " is both --set and varied");
+      plan.keys.push_back(k);
+    }
+  plan.columns = args.varies.empty() ? std::max(1, int(std::ceil(std::sqrt(double(axes[0].rows.size())))))
+                                     : int(axes.back().rows.size());
+
+  std::vector<std::string> baseOverrides = args.sets;
+  appendSizeOverrides(args.size, baseOverrides);
+  const std::string text = readFileBytes(args.scene);
+  size_t count = 1;
+  for (const Axis& a : axes) count *= a.rows.size();
+  if (count > 1000000) throw InputError("the sweep has more than a million frames");
+  for (size_t f = 0; f < count; ++f) {
+    Combination c;
+    std::vector<std::string> overrides = baseOverrides;
+    // The first axis varies slowest: frame f's row of axis i is a digit of f in mixed radix.
+    size_t rest = f, stride = count;
+    for (const Axis& a : axes) {
+      stride /= a.rows.size();
+      const size_t r = rest / stride;
+      rest %= stride;
+      for (size_t k = 0; k < a.keys.size(); ++k) {
+        c.values.push_back(a.rows[r][k]);
+        overrides.push_back(a.keys[k] + "=" + a.rows[r][k]);
+      }
+      c.sources.push_back(a.rowSource[r]);
+    }
+    try {
+      c.scene = parseSceneText(text, args.scene, overrides);
+    } catch (const InputError& e) {
+      throw InputError(joined(c.sources, ", ") + ": " + e.what());
+    }
+    plan.frames.push_back(std::move(c));
+  }
+
+  // The mesh is loaded and prepared once per sweep: a sweep over meshes is one sweep per mesh.
+  const nlohmann::json mesh0 = nlohmann::json::parse(sceneToJson(plan.frames[0].scene))["mesh"];
+  for (const Combination& c : plan.frames)
+    if (nlohmann::json::parse(sceneToJson(c.scene))["mesh"] != mesh0)
+      throw InputError(joined(c.sources, ", ") + ": changes the mesh (mesh.*), which a sweep loads and prepares "
+                       "once; run one sweep per mesh");
+
+  // lowerExtension() of a name gives the format with its dot, in lower case.
+  plan.extension = lowerExtension("frame." + (args.format.empty() ? std::string() : args.format));
+  if (args.format.empty()) plan.extension = lowerExtension(plan.frames[0].scene.output.file);
+  if (plan.extension.empty()) plan.extension = ".png";
+  if (plan.extension.size() < 2 || plan.extension.find_first_of("/\\") != std::string::npos)
+    throw InputError("--format: expected an image format such as png or exr, found '" + args.format + "'");
+  for (Combination& c : plan.frames) c.hash = fnv1a(sceneToJson(c.scene) + plan.extension);
+  return plan;
+}
+
+std::string frameName(size_t index, const std::string& extension) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "frame_%04zu", index);
+  return buf + extension;
+}
+
+// A value as the manifest stores it: its JSON, or the bare string --set would take.
+OrderedJson valueJson(const std::string& text) {
+  try {
+    return OrderedJson::parse(text);
+  } catch (const nlohmann::json::exception&) {
+    return text;
+  }
+}
+
+std::string csvField(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+// The manifest: what was asked (arguments), and one entry per finished frame, in frame order.
+struct Manifest {
+  OrderedJson arguments;
+  std::vector<std::string> keys;
+  size_t frameCount = 0;
+  std::vector<OrderedJson> entries;  // index -> entry, null while the frame is not finished
+
+  void write(const std::string& outdir) const {
+    OrderedJson j = {{"photic", PHOTIC_VERSION}, {"arguments", arguments}, {"keys", keys},
+                     {"frame_count", frameCount}, {"frames", OrderedJson::array()}};
+    std::string csv = "index,file";
+    for (const std::string& k : keys) csv += "," + csvField(k);
+    csv += ",render_seconds,rays,cell_steps,iso_hits,line_pixels\n";
+    size_t done = 0;
+    for (const OrderedJson& e : entries) {
+      if (e.is_null()) continue;
+      ++done;
+      j["frames"].push_back(e);
+      csv += std::to_string(e["index"].get<size_t>()) + "," + csvField(e["file"].get<std::string>());
+      for (const std::string& k : keys) {
+        const OrderedJson& v = e["values"][k];
+        csv += "," + csvField(v.is_string() ? v.get<std::string>() : v.dump());
+      }
+      for (const char* f : {"render_seconds", "rays", "cell_steps", "iso_hits", "line_pixels"})
+        csv += "," + e[f].dump();
+      csv += "\n";
+    }
+    j["complete"] = done == frameCount;
+    // The JSON last: a reader that sees it complete finds the CSV complete too.
+    writeFileAtomic(outdir + "/manifest.csv", csv);
+    writeFileAtomic(outdir + "/manifest.json", j.dump(2) + "\n");
+  }
+};
+
+OrderedJson argumentsJson(const SweepArgs& args, const SweepPlan& plan) {
+  return {{"scene", args.scene}, {"vary", args.varies}, {"table", args.table}, {"set", args.sets},
+          {"size", args.size},   {"format", plan.extension.substr(1)}};
+}
+
+// Reads an earlier run's manifest in outdir: the entries still valid for this plan are kept
+// (same scene and format, image present); different arguments are an error unless --force.
+void resumeFrom(const SweepArgs& args, const SweepPlan& plan, Manifest& manifest) {
+  const std::string path = args.outdir + "/manifest.json";
+  if (!fs::exists(path)) return;
+  OrderedJson old;
+  try {
+    old = OrderedJson::parse(readFileBytes(path));
+  } catch (const nlohmann::json::exception& e) {
+    if (args.force) return;
+    throw InputError(path + ": not a sweep manifest (" + e.what() + "); use --force to start over");
+  }
+  if (args.force) {
+    // Frames of the earlier sweep that this one does not overwrite would be left over.
+    if (old.contains("frames") && old["frames"].is_array())
+      for (const OrderedJson& e : old["frames"])
+        if (e.contains("index") && e["index"].is_number() && e["index"].get<size_t>() >= plan.frames.size() &&
+            e.contains("file") && e["file"].is_string())
+          fs::remove(args.outdir + "/" + e["file"].get<std::string>());
+    return;
+  }
+  if (!old.contains("arguments") || old["arguments"] != manifest.arguments)
+    throw InputError(args.outdir + " holds a sweep with other arguments (" +
+                     (old.contains("arguments") ? old["arguments"].dump() : std::string("none")) +
+                     "); use another -o or --force to redo it");
+  for (const OrderedJson& e : old.value("frames", OrderedJson::array())) {
+    const size_t i = e.value("index", plan.frames.size());
+    if (i >= plan.frames.size() || e.value("scene_hash", "") != plan.frames[i].hash) continue;
+    if (e.value("file", "") != frameName(i, plan.extension) || !fs::exists(args.outdir + "/" + e["file"].get<std::string>()))
+      continue;
+    manifest.entries[i] = e;
+  }
+}
+
+// Temporary files of a run that was killed (writeFrame's and AtomicFile's names).
+void removeStaleTemporaries(const std::string& outdir) {
+  for (const auto& e : fs::directory_iterator(outdir)) {
+    const std::string name = e.path().filename().string();
+    const bool frameTemp = name.rfind(".frame_", 0) == 0 || name.rfind(".contact_sheet.tmp", 0) == 0;
+    const bool manifestTemp = name.rfind("manifest.json.tmp", 0) == 0 || name.rfind("manifest.csv.tmp", 0) == 0;
+    if ((frameTemp && name.find(".tmp") != std::string::npos) || manifestTemp) fs::remove(e.path());
+  }
+}
+
+// Short labels for the contact sheet: the last part of each key, unless two keys share it.
+std::vector<std::string> labelNames(const std::vector<std::string>& keys) {
+  std::vector<std::string> names;
+  for (const std::string& k : keys) names.push_back(k.substr(k.rfind('.') + 1));
+  for (size_t i = 0; i < names.size(); ++i)
+    if (std::count(names.begin(), names.end(), names[i]) > 1 || names[i].empty()) names[i] = keys[i];
+  return names;
+}
+
+void runSweep(const SweepArgs& args) {
+  Timer total;
+  const SweepPlan plan = planSweep(args);
+  const size_t n = plan.frames.size();
+  std::error_code ec;
+  fs::create_directories(args.outdir, ec);
+  if (ec || !fs::is_directory(args.outdir))
+    throw InputError(args.outdir + ": cannot create the output folder" + (ec ? ": " + ec.message() : std::string()));
+  removeStaleTemporaries(args.outdir);
+  Manifest manifest;
+  manifest.arguments = argumentsJson(args, plan);
+  manifest.keys = plan.keys;
+  manifest.frameCount = n;
+  manifest.entries.assign(n, OrderedJson());
+  resumeFrom(args, plan, manifest);
+  const size_t skipped = size_t(std::count_if(manifest.entries.begin(), manifest.entries.end(),
+                                              [](const OrderedJson& e) { return !e.is_null(); }));
+
+  std::unique_ptr<tbb::global_control> threads;
+  if (args.threads > 0)
+    threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, args.threads);
+  std::unique_ptr<PreparedScene> prepared;
+  size_t rendered = 0, tables = 0;
+  uint64_t stepCapRays = 0;
+  ProgressBar bar("sweep", !args.quiet);
+  for (size_t i = 0; i < n; ++i) {
+    const Combination& c = plan.frames[i];
+    const std::string file = frameName(i, plan.extension), path = args.outdir + "/" + file;
+    OrderedJson& entry = manifest.entries[i];
+    const bool wasDone = !entry.is_null();
+    if (!wasDone) {
+      if (!prepared) prepared = prepareScene(c.scene);  // on the first frame to render: a finished sweep loads nothing
+      else tables += refreshTable(*prepared, c.scene);
+      const Camera camera = sceneCamera(c.scene, prepared->mesh);
+      const RenderSettings settings = frameSettings(c.scene, prepared->mesh, path);
+      const std::string note = "frame " + std::to_string(i + 1) + "/" + std::to_string(n);
+      const double toRender = double(n - skipped);
+      Renderer::Progress progress = [&](int done, int tiles) {
+        bar.update((double(rendered) + double(done) / tiles) / toRender, note);
+      };
+      RenderStats stats;
+      Frame frame = prepared->renderer->render(camera, settings, stats, bar.enabled() ? progress : Renderer::Progress());
+      ImageMetadata meta;
+      meta.sceneJson = sceneToJson(c.scene);
+      writeFrame(path, frame, meta);
+      OrderedJson values = OrderedJson::object();
+      for (size_t k = 0; k < plan.keys.size(); ++k) values[plan.keys[k]] = valueJson(c.values[k]);
+      entry = {{"index", i},           {"file", file},           {"values", values},
+               {"scene_hash", c.hash}, {"render_seconds", stats.seconds}, {"rays", stats.rays},
+               {"cell_steps", stats.cellSteps}, {"iso_hits", stats.isoHits}, {"line_pixels", stats.pel.lines}};
+      manifest.write(args.outdir);
+      ++rendered;
+      stepCapRays += stats.stepCapRays;
+    }
+    if (args.json) {
+      OrderedJson line = entry;
+      line["skipped"] = wasDone;
+      bar.clear();
+      std::printf("%s\n", line.dump().c_str());
+      std::fflush(stdout);
+    }
+  }
+  bar.clear();
+
+  std::string sheetNote;
+  const std::string sheet = args.outdir + "/contact_sheet.png";
+  if (rendered > 0 || !fs::exists(sheet)) {
+    std::vector<SheetTile> tiles;
+    const std::vector<std::string> names = labelNames(plan.keys);
+    for (size_t i = 0; i < n; ++i) {
+      SheetTile t{args.outdir + "/" + frameName(i, plan.extension), {}};
+      for (size_t k = 0; k < names.size(); ++k) t.label.push_back(names[k] + "=" + plan.frames[i].values[k]);
+      tiles.push_back(std::move(t));
+    }
+    sheetNote = writeContactSheet(sheet, tiles, plan.columns);
+    if (!sheetNote.empty()) std::fprintf(stderr, "photic: warning: %s: %s\n", sheet.c_str(), sheetNote.c_str());
+  }
+  if (!args.quiet && !args.json)
+    std::printf("swept %zu frames into %s (%zu rendered, %zu already done; %zu table rebuilds) in %.2f s\n", n,
+                args.outdir.c_str(), rendered, skipped, tables, total.seconds());
+  if (stepCapRays) {
+    std::fprintf(stderr, "photic: internal error: %llu rays hit the step cap in the sweep (replay a frame with photic render --pixel)\n",
+                 (unsigned long long)stepCapRays);
+    setExitCode(1);
+  }
+}
+
+}  // namespace
+
+void addSweepCommand(CLI::App& app) {
+  auto args = std::make_shared<SweepArgs>();
+  CLI::App* cmd = app.add_subcommand("sweep", "Render a scene for many values of some keys, with a manifest and a contact sheet");
+  cmd->add_option("scene", args->scene, "Scene file (JSON, see docs/scene.md)")->required();
+  cmd->add_option("-o,--output", args->outdir, "Output folder (frames, manifest.json, manifest.csv, contact_sheet.png)")
+      ->required();
+  cmd->add_option("--vary", args->varies,
+                  "KEY=VALUES: a list 1,4,8 or a range 0.3:0.9:0.15; several give their product, the first slowest");
+  cmd->add_option("--table", args->table, "CSV of combinations: a header of keys, one row of values per frame");
+  cmd->add_option("--set", args->sets, "Override a scene key in every frame: --set camera.fov=40 (repeatable)");
+  cmd->add_option("--size", args->size, "Image size WxH (same as image.width / image.height)");
+  cmd->add_option("--format", args->format, "Frame format: png, exr, ... (default: output.file's extension, else png)");
+  cmd->add_option("--threads", args->threads, "Worker threads (default: all cores)")->check(CLI::Range(1, 1024));
+  cmd->add_flag("-q,--quiet", args->quiet, "Print nothing on success, no progress bar");
+  cmd->add_flag("--json", args->json, "Print one JSON line per frame (its manifest entry)");
+  cmd->add_flag("--force", args->force, "Redo every frame, even with another sweep's results in the folder");
+  cmd->callback([args] { runSweep(*args); });
+}
+
+}  // namespace photic::cli
