@@ -36,50 +36,64 @@ std::vector<glm::vec4> overWhite(const ImageData& img) {
 std::string writeContactSheet(const std::string& path, const std::vector<SheetTile>& tiles, int columns) {
   if (tiles.empty()) return "";
   std::vector<ImageData> images;
-  int cellW = 1, cellH = 1;
+  int largest = 1;
   size_t lines = 0;
   for (const SheetTile& t : tiles) {
     images.push_back(readImage(t.image));
-    cellW = std::max(cellW, images.back().width);
-    cellH = std::max(cellH, images.back().height);
+    largest = std::max({largest, images.back().width, images.back().height});
     lines = std::max(lines, t.label.size());
+  }
+  // An overview: frames shrunk by a whole factor (box filter) to at most kCell pixels a side,
+  // which keeps a sheet of large frames quick to write and to open.
+  constexpr int kCell = 256;
+  const int shrink = (largest + kCell - 1) / kCell;
+  int cellW = 1, cellH = 1;
+  for (const ImageData& img : images) {
+    cellW = std::max(cellW, (img.width + shrink - 1) / shrink);
+    cellH = std::max(cellH, (img.height + shrink - 1) / shrink);
   }
   columns = std::clamp(columns, 1, int(tiles.size()));
   const int rows = (int(tiles.size()) + columns - 1) / columns;
-  // Text about a twelfth of a frame's width, readable on small frames and not huge on large ones.
-  const int fontSize = std::clamp(cellW / 12, 10, 24), lineH = fontSize + fontSize / 3, pad = 4;
+  const int fontSize = std::clamp(cellW / 12, 10, 20), lineH = fontSize + fontSize / 3, pad = 4;
   const int tileW = cellW + 2 * pad, tileH = cellH + 2 * pad + int(lines) * lineH;
   const int W = columns * tileW, H = rows * tileH;
 
-  OIIO::ImageBuf sheet(OIIO::ImageSpec(W, H, 4, OIIO::TypeDesc::FLOAT));
-  const float white[4] = {1, 1, 1, 1}, black[4] = {0, 0, 0, 1};
-  OIIO::ImageBufAlgo::fill(sheet, white);
+  std::vector<glm::vec4> sheet(size_t(W) * H, glm::vec4(1.0f));
   for (size_t k = 0; k < tiles.size(); ++k) {
     const ImageData& img = images[k];
     const std::vector<glm::vec4> px = overWhite(img);
+    const int w = (img.width + shrink - 1) / shrink, h = (img.height + shrink - 1) / shrink;
     // Centred in its cell when smaller than the largest frame.
-    const int ox = int(k) % columns * tileW + pad + (cellW - img.width) / 2;
-    const int oy = int(k) / columns * tileH + pad + (cellH - img.height) / 2;
-    for (int y = 0; y < img.height; ++y)
-      for (int x = 0; x < img.width; ++x) sheet.setpixel(ox + x, oy + y, &px[size_t(y) * img.width + x][0], 4);
+    const int ox = int(k) % columns * tileW + pad + (cellW - w) / 2;
+    const int oy = int(k) / columns * tileH + pad + (cellH - h) / 2;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        glm::vec4 sum(0.0f);
+        int n = 0;
+        for (int sy = y * shrink; sy < std::min(img.height, (y + 1) * shrink); ++sy)
+          for (int sx = x * shrink; sx < std::min(img.width, (x + 1) * shrink); ++sx, ++n)
+            sum += px[size_t(sy) * img.width + sx];
+        sheet[size_t(oy + y) * W + ox + x] = sum / float(n);
+      }
   }
   // No half-labelled sheet: when a label cannot be drawn, all are left off.
-  const OIIO::ImageBuf bare = sheet;
+  const std::vector<glm::vec4> bare = sheet;
+  OIIO::ImageBuf buf(OIIO::ImageSpec(W, H, 4, OIIO::TypeDesc::FLOAT), sheet.data());  // draws into sheet
+  const float black[4] = {0, 0, 0, 1};
   std::string textError;
   for (size_t k = 0; k < tiles.size() && textError.empty(); ++k)
     for (size_t l = 0; l < tiles[k].label.size() && textError.empty(); ++l) {
       const int x = int(k) % columns * tileW + pad;
       const int baseline = int(k) / columns * tileH + 2 * pad + cellH + int(l) * lineH + fontSize;
-      if (!OIIO::ImageBufAlgo::render_text(sheet, x, baseline, tiles[k].label[l], fontSize, "DejaVuSans", black)) {
-        textError = "cannot draw the labels: " + sheet.geterror();
+      if (!OIIO::ImageBufAlgo::render_text(buf, x, baseline, tiles[k].label[l], fontSize, "DejaVuSans", black)) {
+        const std::string why = buf.geterror();
+        textError = "cannot draw the labels (" + (why.empty() ? std::string("font DejaVuSans not found") : why) + ")";
         sheet = bare;
       }
     }
-  std::vector<glm::vec4> color(size_t(W) * H);
-  sheet.get_pixels(OIIO::ROI(0, W, 0, H, 0, 1, 0, 4), OIIO::TypeDesc::FLOAT, color.data());
   ImageMetadata meta;
   meta.extra.emplace_back("ImageDescription", "photic sweep contact sheet");
-  writeFrame(path, colorFrame(W, H, std::move(color)), meta);
+  writeFrame(path, colorFrame(W, H, std::move(sheet)), meta);
   return textError;
 }
 

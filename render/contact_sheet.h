@@ -12,7 +12,8 @@ struct SheetTile {
 };
 
 // Writes the tiles row by row, columns to a row, each cell as large as the largest image,
-// over white, as a PNG (atomically, through writeFrame). Text is drawn with OpenImageIO's
+// over white, as a PNG (atomically, through writeFrame); frames larger than 256 pixels are
+// shrunk by a whole factor to fit. Text is drawn with OpenImageIO's
 // render_text in the font "DejaVuSans"; when that fails the sheet is still written without
 // the labels and the returned string says why ("" when all went well). InputError when an
 // image cannot be read or the sheet cannot be written.

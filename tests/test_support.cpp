@@ -39,6 +39,11 @@ std::string tempDir(const std::string& name) {
   return dir.string();
 }
 
+std::string writeTextFile(const std::string& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+  return path;
+}
+
 namespace {
 std::string slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

@@ -16,6 +16,8 @@ std::string sourceDir();     // repository root
 std::string photicBinary();  // the built photic executable
 // A fresh temporary folder for one test.
 std::string tempDir(const std::string& name);
+// Writes text to path (a scene, a table) and returns path.
+std::string writeTextFile(const std::string& path, const std::string& text);
 
 // The InputError message of f(), or "" (and a test failure) when f() does not throw one.
 std::string errorOf(const std::function<void()>& f);

@@ -15,11 +15,7 @@ const char* kBenchScene = R"({
   "image": {"width": 32, "height": 24}
 })";
 
-std::string writeBenchScene(const std::string& dir) {
-  std::string path = dir + "/scene.json";
-  std::ofstream(path) << kBenchScene;
-  return path;
-}
+std::string writeBenchScene(const std::string& dir) { return test::writeTextFile(dir + "/scene.json", kBenchScene); }
 
 TEST(BenchCli, JsonHasEveryFieldAndCountsMatchRender) {
   std::string dir = test::tempDir("bench_cli");

@@ -19,11 +19,7 @@ const char* kTorusScene = R"({
   "image": {"width": 96, "height": 64}
 })";
 
-std::string writeScene(const std::string& dir) {
-  std::string path = dir + "/torus.json";
-  std::ofstream(path) << kTorusScene;
-  return path;
-}
+std::string writeScene(const std::string& dir) { return test::writeTextFile(dir + "/torus.json", kTorusScene); }
 
 TEST(ExtractCli, WritesSurfaceLinesSvgAndLineImage) {
   std::string dir = test::tempDir("extract_cli");

@@ -11,9 +11,7 @@ namespace photic {
 namespace {
 
 std::string writeScene(const std::string& dir, const std::string& text) {
-  std::string path = dir + "/scene.json";
-  std::ofstream(path) << text;
-  return path;
+  return test::writeTextFile(dir + "/scene.json", text);
 }
 
 const char* kSmallScene = R"({

@@ -31,11 +31,7 @@ const char* kScene = R"({
   "image": {"width": 48, "height": 48}
 })";
 
-std::string writeScene(const std::string& dir) {
-  std::string path = dir + "/scene.json";
-  std::ofstream(path) << kScene;
-  return path;
-}
+std::string writeScene(const std::string& dir) { return test::writeTextFile(dir + "/scene.json", kScene); }
 
 Json manifest(const std::string& outdir) { return Json::parse(readFileBytes(outdir + "/manifest.json")); }
 
@@ -138,14 +134,14 @@ TEST(SweepCli, RangesListsAndTables) {
     EXPECT_NE(r.err.find("--vary"), std::string::npos) << r.err;
   }
   // A table of explicit combinations; a row of the wrong length names the file and line.
-  std::ofstream(dir + "/combos.csv") << "isosurfaces.0.pel.alpha,camera.azimuth\n1,10\n4,20\n8,\"30\"\n";
+  test::writeTextFile(dir + "/combos.csv", "isosurfaces.0.pel.alpha,camera.azimuth\n1,10\n4,20\n8,\"30\"\n");
   auto r = test::runPhotic("sweep -q " + scene + " --size 8x8 --table " + dir + "/combos.csv -o " + dir + "/t");
   ASSERT_EQ(r.exitCode, 0) << r.err;
   const Json m = manifest(dir + "/t");
   ASSERT_EQ(m["frames"].size(), 3u);
   EXPECT_EQ(m["frames"][2]["values"]["isosurfaces.0.pel.alpha"], 8);
   EXPECT_EQ(m["frames"][2]["values"]["camera.azimuth"], 30);
-  std::ofstream(dir + "/short.csv") << "isosurfaces.0.pel.alpha,camera.azimuth\n1,10\n4\n";
+  test::writeTextFile(dir + "/short.csv", "isosurfaces.0.pel.alpha,camera.azimuth\n1,10\n4\n");
   r = test::runPhotic("sweep " + scene + " --table " + dir + "/short.csv -o " + dir + "/t2");
   EXPECT_EQ(r.exitCode, 2);
   EXPECT_NE(r.err.find("short.csv:3:"), std::string::npos) << r.err;
