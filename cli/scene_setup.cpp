@@ -28,12 +28,12 @@ double PreparedScene::bytesPerTet() const {
           double(renderer->cellBytes())) / tets;
 }
 
-namespace {
-
-std::string tableKeyOf(const SceneDesc& scene) {
+std::string tableKey(const SceneDesc& scene) {
   const nlohmann::json j = nlohmann::json::parse(sceneToJson(scene));
   return j["transfer_function"].dump() + " " + std::to_string(scene.render.tableSize);
 }
+
+namespace {
 
 std::unique_ptr<PreIntegrator> makeTable(const SceneDesc& scene, const PreparedScene& p) {
   const Field& f = p.mesh.fields[size_t(p.field)];
@@ -44,7 +44,7 @@ std::unique_ptr<PreIntegrator> makeTable(const SceneDesc& scene, const PreparedS
 }  // namespace
 
 bool refreshTable(PreparedScene& prepared, const SceneDesc& scene) {
-  std::string key = tableKeyOf(scene);
+  std::string key = tableKey(scene);
   if (key == prepared.tableKey) return false;
   *prepared.pre = std::move(*makeTable(scene, prepared));
   prepared.tableKey = std::move(key);
@@ -62,7 +62,7 @@ std::unique_ptr<PreparedScene> prepareScene(const SceneDesc& scene) {
   p->times.gradients = stage.seconds();
   stage.reset();
   p->pre = makeTable(scene, *p);
-  p->tableKey = tableKeyOf(scene);
+  p->tableKey = tableKey(scene);
   p->times.table = stage.seconds();
   stage.reset();
   p->renderer = std::make_unique<Renderer>(p->mesh, p->gradients, p->field, *p->pre);

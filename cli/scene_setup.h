@@ -42,6 +42,8 @@ std::unique_ptr<PreparedScene> prepareScene(const SceneDesc& scene);
 // Rebuilds the pre-integration table in place (the renderer keeps a reference to it) when
 // the scene's transfer function or render.table_size differ from the table's; true if it did.
 bool refreshTable(PreparedScene& prepared, const SceneDesc& scene);
+// What the table depends on: the transfer function and render.table_size (PreparedScene::tableKey).
+std::string tableKey(const SceneDesc& scene);
 
 // The frame's camera and settings for a scene on a prepared mesh.
 Camera sceneCamera(const SceneDesc& scene, const TetMesh& mesh);

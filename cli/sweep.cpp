@@ -1,6 +1,7 @@
 // photic sweep scene.json --vary KEY=VALUES ... -o outdir: many frames of one scene, the mesh
 // prepared once, with a manifest, a contact sheet, and restarts that redo only what is missing.
 #include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -30,7 +31,7 @@ using OrderedJson = nlohmann::ordered_json;
 struct SweepArgs {
   std::string scene, outdir, table, size, format;
   std::vector<std::string> varies, sets;
-  int threads = 0;
+  int threads = 0, jobs = 2;  // 2 frames at once: measured faster than 1 on 2 cores (README)
   bool quiet = false, json = false, force = false;
 };
 
@@ -390,42 +391,65 @@ void runSweep(const SweepArgs& args) {
   size_t rendered = 0, tables = 0;
   uint64_t stepCapRays = 0;
   ProgressBar bar("sweep", !args.quiet);
-  for (size_t i = 0; i < n; ++i) {
-    const Combination& c = plan.frames[i];
-    const std::string file = frameName(i, plan.extension), path = args.outdir + "/" + file;
-    OrderedJson& entry = manifest.entries[i];
-    const bool wasDone = !entry.is_null();
-    if (!wasDone) {
-      if (!prepared) prepared = prepareScene(c.scene);  // on the first frame to render: a finished sweep loads nothing
-      else tables += refreshTable(*prepared, c.scene);
+  auto printJson = [&](size_t i, bool skipped) {
+    if (!args.json) return;
+    OrderedJson line = manifest.entries[i];
+    line["skipped"] = skipped;
+    bar.clear();
+    std::printf("%s\n", line.dump().c_str());
+    std::fflush(stdout);
+  };
+  const double toRender = double(n - skipped);
+  for (size_t i = 0; i < n;) {
+    if (!manifest.entries[i].is_null()) {
+      printJson(i++, true);
+      continue;
+    }
+    if (!prepared) prepared = prepareScene(plan.frames[i].scene);  // on the first frame to render: a finished sweep loads nothing
+    else tables += refreshTable(*prepared, plan.frames[i].scene);
+    // Frames in flight together (--jobs): the next ones to render that share this table.
+    std::vector<size_t> batch{i};
+    for (size_t j = i + 1; j < n && int(batch.size()) < args.jobs && manifest.entries[j].is_null() &&
+                           tableKey(plan.frames[j].scene) == prepared->tableKey;
+         ++j)
+      batch.push_back(j);
+    std::vector<RenderStats> stats(batch.size());
+    auto renderOne = [&](size_t b) {
+      const Combination& c = plan.frames[batch[b]];
+      const std::string path = args.outdir + "/" + frameName(batch[b], plan.extension);
       const Camera camera = sceneCamera(c.scene, prepared->mesh);
       const RenderSettings settings = frameSettings(c.scene, prepared->mesh, path);
-      const std::string note = "frame " + std::to_string(i + 1) + "/" + std::to_string(n);
-      const double toRender = double(n - skipped);
+      const std::string note = "frame " + std::to_string(batch[b] + 1) + "/" + std::to_string(n);
       Renderer::Progress progress = [&](int done, int tiles) {
         bar.update((double(rendered) + double(done) / tiles) / toRender, note);
       };
-      RenderStats stats;
-      Frame frame = prepared->renderer->render(camera, settings, stats, bar.enabled() ? progress : Renderer::Progress());
+      // The bar follows a frame rendered alone; frames in flight together report when done.
+      const bool follow = bar.enabled() && batch.size() == 1;
+      Frame frame = prepared->renderer->render(camera, settings, stats[b], follow ? progress : Renderer::Progress());
       ImageMetadata meta;
       meta.sceneJson = sceneToJson(c.scene);
       writeFrame(path, frame, meta);
+    };
+    if (batch.size() == 1)
+      renderOne(0);
+    else
+      tbb::parallel_for(size_t(0), batch.size(), renderOne);
+    for (size_t b = 0; b < batch.size(); ++b) {
+      const size_t f = batch[b];
+      const Combination& c = plan.frames[f];
       OrderedJson values = OrderedJson::object();
       for (size_t k = 0; k < plan.keys.size(); ++k) values[plan.keys[k]] = valueJson(c.values[k]);
-      entry = {{"index", i},           {"file", file},           {"values", values},
-               {"scene_hash", c.hash}, {"render_seconds", stats.seconds}, {"rays", stats.rays},
-               {"cell_steps", stats.cellSteps}, {"iso_hits", stats.isoHits}, {"line_pixels", stats.pel.lines}};
-      manifest.write(args.outdir);
-      ++rendered;
-      stepCapRays += stats.stepCapRays;
+      const RenderStats& st = stats[b];
+      manifest.entries[f] = {{"index", f},           {"file", frameName(f, plan.extension)}, {"values", values},
+                             {"scene_hash", c.hash}, {"render_seconds", st.seconds},         {"rays", st.rays},
+                             {"cell_steps", st.cellSteps}, {"iso_hits", st.isoHits},      {"line_pixels", st.pel.lines}};
+      stepCapRays += st.stepCapRays;
     }
-    if (args.json) {
-      OrderedJson line = entry;
-      line["skipped"] = wasDone;
-      bar.clear();
-      std::printf("%s\n", line.dump().c_str());
-      std::fflush(stdout);
-    }
+    manifest.write(args.outdir);
+    rendered += batch.size();
+    bar.update(double(rendered) / toRender, "frame " + std::to_string(batch.back() + 1) + "/" + std::to_string(n));
+    for (size_t f : batch) printJson(f, false);
+    i = batch.back() + 1;
   }
   bar.clear();
 
@@ -467,6 +491,8 @@ void addSweepCommand(CLI::App& app) {
   cmd->add_option("--size", args->size, "Image size WxH (same as image.width / image.height)");
   cmd->add_option("--format", args->format, "Frame format: png, exr, ... (default: output.file's extension, else png)");
   cmd->add_option("--threads", args->threads, "Worker threads (default: all cores)")->check(CLI::Range(1, 1024));
+  cmd->add_option("--jobs", args->jobs, "Frames rendered at once, each over all threads (default 2)")
+      ->check(CLI::Range(1, 64));
   cmd->add_flag("-q,--quiet", args->quiet, "Print nothing on success, no progress bar");
   cmd->add_flag("--json", args->json, "Print one JSON line per frame (its manifest entry)");
   cmd->add_flag("--force", args->force, "Redo every frame, even with another sweep's results in the folder");

@@ -191,8 +191,10 @@ TEST(SweepCli, ResumeSkipsFinishedFramesAndForceRedoes) {
   r = test::runPhotic("sweep " + scene + " --vary isosurfaces.0.pel.alpha=2 -o " + out);
   EXPECT_EQ(r.exitCode, 2);
   EXPECT_NE(r.err.find("--force"), std::string::npos) << r.err;
-  ASSERT_EQ(test::runPhotic(cmd + " --force").exitCode, 0);
+  const auto bytes = frameBytes(out);
+  ASSERT_EQ(test::runPhotic(cmd + " --force --jobs 1").exitCode, 0);
   for (const auto& [name, t] : times) EXPECT_GT(fs::last_write_time(out + "/" + name), t) << name;
+  EXPECT_EQ(frameBytes(out), bytes);  // one frame at a time or two at once (the default): the same frames
   r = test::runPhotic("sweep -q " + scene + " --vary isosurfaces.0.pel.alpha=2 -o " + out + " --force");
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_EQ(frameBytes(out).size(), 1u);  // the earlier sweep's other frames are gone
