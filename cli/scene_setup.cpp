@@ -1,8 +1,10 @@
 #include "cli/scene_setup.h"
 
 #include <cstdio>
+#include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/file_io.h"
 #include "core/scene_camera.h"
 #include "core/timer.h"
 #include "mesh/load.h"
@@ -37,6 +39,29 @@ double PreparedScene::bytesPerTet() const {
   return bytes / tets;
 }
 
+std::string tableKey(const SceneDesc& scene) {
+  const nlohmann::json j = nlohmann::json::parse(sceneToJson(scene));
+  return j["transfer_function"].dump() + " " + std::to_string(scene.render.tableSize);
+}
+
+namespace {
+
+std::unique_ptr<PreIntegrator> makeTable(const SceneDesc& scene, const PreparedScene& p) {
+  const Field& f = p.mesh.fields[size_t(p.field)];
+  return std::make_unique<PreIntegrator>(makeTransferFunction(scene.transferFunction, f.minValue, f.maxValue),
+                                         scene.render.tableSize);
+}
+
+}  // namespace
+
+bool refreshTable(PreparedScene& prepared, const SceneDesc& scene) {
+  std::string key = tableKey(scene);
+  if (key == prepared.tableKey) return false;
+  *prepared.pre = std::move(*makeTable(scene, prepared));
+  prepared.tableKey = std::move(key);
+  return true;
+}
+
 std::unique_ptr<PreparedScene> prepareScene(const SceneDesc& scene) {
   auto p = std::make_unique<PreparedScene>();
   Timer all, stage;
@@ -47,9 +72,8 @@ std::unique_ptr<PreparedScene> prepareScene(const SceneDesc& scene) {
   p->gradients = computeGradients(p->mesh, p->field);
   p->times.gradients = stage.seconds();
   stage.reset();
-  const Field& f = p->mesh.fields[size_t(p->field)];
-  p->pre = std::make_unique<PreIntegrator>(makeTransferFunction(scene.transferFunction, f.minValue, f.maxValue),
-                                           scene.render.tableSize);
+  p->pre = makeTable(scene, *p);
+  p->tableKey = tableKey(scene);
   p->times.table = stage.seconds();
   stage.reset();
   p->renderer = std::make_unique<Renderer>(p->mesh, p->gradients, p->field, *p->pre);
@@ -63,6 +87,14 @@ std::unique_ptr<PreparedScene> prepareScene(const SceneDesc& scene) {
 Camera sceneCamera(const SceneDesc& scene, const TetMesh& mesh) {
   return makeCamera(scene.camera, scene.image, mesh.dataMin, mesh.dataMax, mesh.normalization.center,
                     mesh.normalization.scale);
+}
+
+RenderSettings frameSettings(const SceneDesc& scene, const TetMesh& mesh, const std::string& output) {
+  RenderSettings settings = makeRenderSettings(scene, mesh.normalization);
+  // An EXR carries the strength layers: compute them in full where a line is ruled out early.
+  if (lowerExtension(output) == ".exr")
+    for (IsoSpec& iso : settings.isosurfaces) iso.pel.exactStrength = true;
+  return settings;
 }
 
 }  // namespace photic::cli
