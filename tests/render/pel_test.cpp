@@ -171,16 +171,24 @@ TEST(Pel, ScaledTestGivesTheSameLinesAtEveryImageSize) {
   EXPECT_LT(double(b), 0.5 * double(a));
 }
 
+// The lines of two scenes at 512x512 scored against each other (reference first), with the
+// F1 within 2 and 3 px recorded in the test's output.
+LineScores compareScenes(const std::string& reference, const std::string& candidate) {
+  const std::vector<std::string> size = {"image.width=512", "image.height=512"};
+  const Frame a = Prepared(reference).render(reference, size);
+  const Frame b = Prepared(candidate).render(candidate, size);
+  const LineScores s = compareLineMasks(a.lineMask, b.lineMask, 512, 512);
+  ::testing::Test::RecordProperty("f1_2px", std::to_string(s.f1[1]));
+  ::testing::Test::RecordProperty("f1_3px", std::to_string(s.f1[2]));
+  return s;
+}
+
 TEST(Pel, LinesAreFeaturesOfTheFieldNotOfTheMesh) {
   // The same bumpy sphere on two grid resolutions.
   const std::string coarse = gridScene("bumpy_sphere", 40, kBumpyCamera, "");
   const std::string fine = gridScene("bumpy_sphere", 80, kBumpyCamera, "");
-  Frame a = Prepared(coarse).render(coarse, {"image.width=512", "image.height=512"});
-  Frame b = Prepared(fine).render(fine, {"image.width=512", "image.height=512"});
-  LineScores s = compareLineMasks(b.lineMask, a.lineMask, 512, 512);
-  RecordProperty("f1_2px", std::to_string(s.f1[1]));
-  RecordProperty("f1_3px", std::to_string(s.f1[2]));
-  // Measured 0.56 within 2 px and 0.74 within 3 px (README): the staircases of the coarse
+  const LineScores s = compareScenes(fine, coarse);
+  // Measured 0.56 within 2 px and 0.73 within 3 px (README): the staircases of the coarse
   // grid's lines are mesh artefacts, the lines themselves agree.
   EXPECT_GE(s.f1[1], 0.5);
   EXPECT_GE(s.f1[2], 0.65);
@@ -195,11 +203,7 @@ TEST(Pel, LinesOnAnUnstructuredMeshOfTheSameField) {
   const std::string gridKey = R"({"grid": {"points": [64,64,64], "fields": ["bumpy_sphere"]}})";
   cgal.replace(cgal.find(gridKey), gridKey.size(),
                R"({"implicit": {"function": "bumpy_sphere", "level": 0.15, "cell_size": 0.04}})");
-  Frame a = Prepared(grid).render(grid, {"image.width=512", "image.height=512"});
-  Frame b = Prepared(cgal).render(cgal, {"image.width=512", "image.height=512"});
-  LineScores s = compareLineMasks(a.lineMask, b.lineMask, 512, 512);
-  RecordProperty("f1_2px", std::to_string(s.f1[1]));
-  RecordProperty("f1_3px", std::to_string(s.f1[2]));
+  const LineScores s = compareScenes(grid, cgal);
   EXPECT_GE(s.f1[2], 0.45);
 }
 
