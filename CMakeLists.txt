@@ -29,6 +29,6 @@ if(PHOTIC_BUILD_TESTS)
 endif()
 
 # A frame renderer without image output, for callgrind (bench/profile_frame.cpp says why).
-add_executable(photic_profile_frame bench/profile_frame.cpp cli/scene_setup.cpp)
+add_executable(photic_profile_frame bench/profile_frame.cpp cli/scene_setup.cpp cli/exit_code.cpp)
 target_include_directories(photic_profile_frame PRIVATE ${CMAKE_SOURCE_DIR})
 target_link_libraries(photic_profile_frame PRIVATE photic::render photic_warnings)

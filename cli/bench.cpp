@@ -20,10 +20,9 @@ namespace photic::cli {
 
 namespace {
 
-struct BenchArgs {
-  std::string scene, size;
-  std::vector<std::string> sets, variants;
-  int runs = 5, warmup = 1, threads = 0;
+struct BenchArgs : SceneArgs {
+  std::vector<std::string> variants;
+  int runs = 5, warmup = 1;
   bool json = false;
 };
 
@@ -102,8 +101,7 @@ double residentBytes() {
 void runBench(const BenchArgs& args) {
   if (args.runs < 1) throw InputError("--runs: expected at least 1, found " + std::to_string(args.runs));
   if (args.warmup < 0) throw InputError("--warmup: expected 0 or more, found " + std::to_string(args.warmup));
-  std::vector<std::string> base = args.sets;
-  appendSizeOverrides(args.size, base);
+  std::vector<std::string> base = args.overrides();
 
   // Every variant's scene is parsed, and so checked, before anything is loaded or rendered.
   std::vector<Variant> variants(std::max<size_t>(1, args.variants.size()));
@@ -119,9 +117,7 @@ void runBench(const BenchArgs& args) {
       throw InputError("--variant " + v.name + ": " + e.what());
     }
   }
-  std::unique_ptr<tbb::global_control> threads;
-  if (args.threads > 0)
-    threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, args.threads);
+  std::unique_ptr<tbb::global_control> threads = args.limitThreads();
   const int threadCount = args.threads > 0 ? args.threads : tbb::info::default_concurrency();
 
   std::map<std::string, std::unique_ptr<PreparedScene>> prepared;
@@ -161,12 +157,14 @@ void runBench(const BenchArgs& args) {
                         {"rss_bytes_per_tet", tets > 0 ? rss / tets : 0.0},
                         {"variants", nlohmann::json::array()}};
   const double firstMedian = median(variants[0].seconds);
-  uint64_t stepCapRays = 0;
+  RenderStats stepCaps;
+  std::string stepCapWhere;  // the first step-capped ray of all variants, and their count
   for (const Variant& v : variants) {
     const RenderStats& s = v.stats.front();
     bool stable = true;
     for (const RenderStats& r : v.stats) stable = stable && sameCounts(r, s);
-    stepCapRays += s.stepCapRays;
+    if (s.stepCapRays && !stepCaps.stepCapRays) stepCapWhere = "variant " + v.name;
+    stepCaps.add(s);
     const double med = median(v.seconds), cpuMed = median(v.cpuSeconds);
     const StageSeconds& t = v.prepared->times;
     out["variants"].push_back({{"name", v.name},
@@ -227,11 +225,7 @@ void runBench(const BenchArgs& args) {
     std::printf("resident    %.0f MB in all, %.1f bytes per tet (the process: binary, libraries, frames)\n", rss / 1e6,
                 out["rss_bytes_per_tet"].get<double>());
   }
-  if (stepCapRays) {
-    std::fprintf(stderr, "photic: internal error: %llu rays hit the step cap (replay with photic render --pixel)\n",
-                 (unsigned long long)stepCapRays);
-    setExitCode(1);
-  }
+  reportStepCap(stepCaps, stepCapWhere);
 }
 
 }  // namespace
@@ -239,12 +233,9 @@ void runBench(const BenchArgs& args) {
 void addBenchCommand(CLI::App& app) {
   auto args = std::make_shared<BenchArgs>();
   CLI::App* cmd = app.add_subcommand("bench", "Time the renderer on a scene, and variants of it, frame after frame");
-  cmd->add_option("scene", args->scene, "Scene file (JSON, see docs/scene.md)")->required();
+  addSceneOptions(cmd, *args, "for every variant");
   cmd->add_option("--runs", args->runs, "Timed frames per variant (default 5)");
   cmd->add_option("--warmup", args->warmup, "Untimed frames per variant first (default 1)");
-  cmd->add_option("--set", args->sets, "Override a scene key for every variant (repeatable)");
-  cmd->add_option("--size", args->size, "Image size WxH (same as image.width / image.height)");
-  cmd->add_option("--threads", args->threads, "Worker threads (default: all cores)")->check(CLI::Range(1, 1024));
   cmd->add_option("--variant", args->variants,
                   "\"NAME: key=value; key=value\": a variant of the scene, timed in turns with the others; "
                   "ratios are to the first (repeatable)");

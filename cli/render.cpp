@@ -20,24 +20,19 @@ namespace photic::cli {
 
 namespace {
 
-struct RenderArgs {
-  std::string scene, output, size, pixel, integrator;
-  std::vector<std::string> sets;
-  int threads = 0;
+struct RenderArgs : SceneArgs {
+  std::string output, pixel, integrator;
   bool quiet = false, stats = false, json = false;
 };
 
 void runRender(const RenderArgs& args) {
   Timer total;
-  std::vector<std::string> overrides = args.sets;
-  appendSizeOverrides(args.size, overrides);
+  std::vector<std::string> overrides = args.overrides();
   if (!args.integrator.empty()) overrides.push_back("render.integrator=\"" + args.integrator + "\"");
   SceneDesc scene = parseSceneFile(args.scene, overrides);
   std::string output = args.output.empty() ? scene.output.file : args.output;
   if (output.empty() && args.pixel.empty()) throw InputError("no output file: give -o FILE or output.file in the scene");
-  std::unique_ptr<tbb::global_control> threads;
-  if (args.threads > 0)
-    threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, args.threads);
+  std::unique_ptr<tbb::global_control> threads = args.limitThreads();
 
   std::unique_ptr<PreparedScene> prepared = prepareScene(scene);
   const TetMesh& mesh = prepared->mesh;
@@ -123,14 +118,7 @@ void runRender(const RenderArgs& args) {
   } else if (!args.quiet) {
     std::printf("wrote %s (%dx%d) in %.2f s\n", output.c_str(), camera.width(), camera.height(), total.seconds());
   }
-  if (stats.stepCapRays) {
-    std::fprintf(stderr,
-                 "photic: internal error: %llu rays hit the step cap; first at pixel %d,%d in tet %u "
-                 "(replay with --pixel %d,%d)\n",
-                 (unsigned long long)stats.stepCapRays, stats.firstStepCapX, stats.firstStepCapY, stats.firstStepCapTet,
-                 stats.firstStepCapX, stats.firstStepCapY);
-    setExitCode(1);
-  }
+  reportStepCap(stats, "");
 }
 
 }  // namespace
@@ -138,11 +126,8 @@ void runRender(const RenderArgs& args) {
 void addRenderCommand(CLI::App& app) {
   auto args = std::make_shared<RenderArgs>();
   CLI::App* cmd = app.add_subcommand("render", "Render a scene to an image (PNG, EXR with layers, ...)");
-  cmd->add_option("scene", args->scene, "Scene file (JSON, see docs/scene.md)")->required();
+  addSceneOptions(cmd, *args, "");
   cmd->add_option("-o,--output", args->output, "Output image (default: output.file of the scene)");
-  cmd->add_option("--set", args->sets, "Override a scene key: --set camera.fov=40 (repeatable)");
-  cmd->add_option("--size", args->size, "Image size WxH (same as image.width / image.height)");
-  cmd->add_option("--threads", args->threads, "Worker threads (default: all cores)")->check(CLI::Range(1, 1024));
   cmd->add_option("--integrator", args->integrator, "table (pre-integrated, default) or exact (reference)");
   cmd->add_option("--pixel", args->pixel, "Trace the ray of pixel x,y and print every cell it crosses");
   cmd->add_flag("-q,--quiet", args->quiet, "Print nothing on success");

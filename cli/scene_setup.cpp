@@ -1,5 +1,7 @@
 #include "cli/scene_setup.h"
 
+#include "cli/commands.h"
+
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
@@ -19,6 +21,34 @@ void appendSizeOverrides(const std::string& size, std::vector<std::string>& over
     throw InputError("--size: expected WxH (e.g. 1024x768), found '" + size + "'");
   overrides.push_back("image.width=" + std::to_string(w));
   overrides.push_back("image.height=" + std::to_string(h));
+}
+
+std::vector<std::string> SceneArgs::overrides() const {
+  std::vector<std::string> out = sets;
+  appendSizeOverrides(size, out);
+  return out;
+}
+
+std::unique_ptr<tbb::global_control> SceneArgs::limitThreads() const {
+  if (threads <= 0) return nullptr;
+  return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);
+}
+
+void addSceneOptions(CLI::App* cmd, SceneArgs& args, const std::string& setHelp) {
+  cmd->add_option("scene", args.scene, "Scene file (JSON, see docs/scene.md)")->required();
+  cmd->add_option("--set", args.sets, "Override a scene key" + (setHelp.empty() ? "" : " " + setHelp) + ": --set camera.fov=40 (repeatable)");
+  cmd->add_option("--size", args.size, "Image size WxH (same as image.width / image.height)");
+  cmd->add_option("--threads", args.threads, "Worker threads (default: all cores)")->check(CLI::Range(1, 1024));
+}
+
+void reportStepCap(const RenderStats& stats, const std::string& where) {
+  if (!stats.stepCapRays) return;
+  std::fprintf(stderr,
+               "photic: internal error: %llu rays hit the step cap; first%s%s at pixel %d,%d in tet %u "
+               "(replay with photic render --pixel %d,%d)\n",
+               (unsigned long long)stats.stepCapRays, where.empty() ? "" : " in ", where.c_str(), stats.firstStepCapX,
+               stats.firstStepCapY, stats.firstStepCapTet, stats.firstStepCapX, stats.firstStepCapY);
+  setExitCode(1);
 }
 
 namespace {

@@ -1,7 +1,11 @@
 #pragma once
-// What `photic render` and `photic bench` share: the scene with the command line's overrides,
-// and a scene prepared for rendering (mesh, gradients, pre-integration table, Embree scene,
-// camera, settings), with the time of each stage.
+// What `photic render`, `bench` and `sweep` share: the scene and its command-line options,
+// the scene with the command line's overrides, a scene prepared for rendering (mesh,
+// gradients, pre-integration table, Embree scene, camera, settings) with the time of each
+// stage, and the report of rays stopped by the step cap.
+#include <tbb/global_control.h>
+
+#include <CLI/CLI.hpp>
 #include <memory>
 #include <string>
 #include <vector>
@@ -14,6 +18,23 @@ namespace photic::cli {
 
 // --size WxH as the two overrides image.width and image.height (InputError if malformed).
 void appendSizeOverrides(const std::string& size, std::vector<std::string>& overrides);
+
+// The options every rendering command takes: the scene file, --set, --size, --threads.
+struct SceneArgs {
+  std::string scene, size;
+  std::vector<std::string> sets;
+  int threads = 0;  // 0: all cores
+  // --set in order, then --size as image.width / image.height.
+  std::vector<std::string> overrides() const;
+  // Caps TBB's threads at --threads while the returned object lives (null: no cap).
+  std::unique_ptr<tbb::global_control> limitThreads() const;
+};
+// Registers the scene positional and --set, --size, --threads; setHelp says what --set reaches.
+void addSceneOptions(CLI::App* cmd, SceneArgs& args, const std::string& setHelp);
+
+// Rays stopped by the step cap are a bug: one line on stderr naming the first pixel and tet
+// (and `where`, e.g. "frame 3", if not empty) and exit code 1. Nothing when there were none.
+void reportStepCap(const RenderStats& stats, const std::string& where);
 
 struct StageSeconds {
   double load = 0, gradients = 0, table = 0, embree = 0;
