@@ -171,8 +171,9 @@ void PelDetector::buildStencil(const Sample& c, const PelSpec& spec, Stencil& st
 }
 
 glm::vec3 PelDetector::illuminationGradient(const Sample& c, const Stencil& st, const glm::vec3& light,
-                                            bool& ok) const {
+                                            bool& ok, float* curvature) const {
   ok = false;
+  if (curvature) *curvature = 0.0f;
   if (!(st.delta > 0.0f)) return glm::vec3(0.0f);
   float I[4];
   for (int k = 0; k < 4; ++k) I[k] = st.inside[k] ? illumination(st.p[k], st.grad[k], light) : 0.0f;
@@ -186,7 +187,15 @@ glm::vec3 PelDetector::illuminationGradient(const Sample& c, const Stencil& st, 
     return 0.0f;
   };
   ok = st.inside[0] || st.inside[1] || st.inside[2] || st.inside[3];
-  return derivative(0, 1) * st.u + derivative(2, 3) * st.v;
+  const float du = derivative(0, 1), dv = derivative(2, 3);
+  if (curvature && st.inside[0] && st.inside[1] && st.inside[2] && st.inside[3]) {
+    const float g2 = du * du + dv * dv;
+    if (g2 > 0.0f) {
+      const float iuu = I[0] - 2.0f * I0 + I[1], ivv = I[2] - 2.0f * I0 + I[3];
+      *curvature = (du * du * iuu + dv * dv * ivv) / g2;  // times delta^2: only its sign is used
+    }
+  }
+  return du * st.u + dv * st.v;
 }
 
 PelResult PelDetector::evaluate(const glm::vec3& x, uint32_t tet, const glm::vec3& eye, float pixelSize,
@@ -208,7 +217,8 @@ PelResult PelDetector::evaluate(const glm::vec3& x, uint32_t tet, const glm::vec
   for (size_t li = 0; li < lightCount; ++li) {
     const glm::vec3 light = li == 0 ? eye : spec.lights[li - 1];
     bool ok = false;
-    const glm::vec3 g1 = illuminationGradient(c, st, light, ok);
+    float curvature = 0.0f;
+    const glm::vec3 g1 = illuminationGradient(c, st, light, ok, &curvature);
     const float v1 = glm::length(g1);
     if (!ok || !(v1 > 0.0f)) continue;
     const glm::vec3 w = g1 / v1;
@@ -217,9 +227,12 @@ PelResult PelDetector::evaluate(const glm::vec3& x, uint32_t tet, const glm::vec
     // |grad I| at x -+ d w; -inf where neither side is inside the mesh. With stopEarly, once
     // one side already rules the line out (v1 - v_side is an upper bound of the strength),
     // the other is not evaluated.
+    // The side first where |grad I| is likely the larger (d|grad I|/dw = w.H w, estimated by
+    // the centre stencil's curvature along w): it is the one more likely to rule the line out.
+    const float firstSign = curvature > 0.0f ? 1.0f : -1.0f;
     auto sideMax = [&](float d, bool stopEarly, const Stencil* near) {
       float vmax = -INFINITY;
-      for (float sign : {-1.0f, 1.0f}) {
+      for (float sign : {firstSign, -firstSign}) {
         Sample side;
         side.p = x + sign * d * w;
         side.tet = locate(side.p, c.tet, side.grad, stats, &side.radius);

@@ -106,7 +106,11 @@ class PelDetector {
                PelStats& stats) const;
   void buildStencil(const Sample& center, const PelSpec& spec, Stencil& st, PelStats& stats,
                     const Stencil* near = nullptr) const;
-  glm::vec3 illuminationGradient(const Sample& center, const Stencil& st, const glm::vec3& light, bool& ok) const;
+  // grad I at the centre from its stencil (central differences). With curvature set, also
+  // d2I/dw2 along w = grad I / |grad I| from the same samples (the uu and vv differences; no
+  // uv term, so an estimate), 0 unless all four samples are inside.
+  glm::vec3 illuminationGradient(const Sample& center, const Stencil& st, const glm::vec3& light, bool& ok,
+                                 float* curvature = nullptr) const;
 
   const TetMesh& mesh_;
   const glm::uvec4* cells_ = nullptr;
