@@ -137,7 +137,7 @@ void PelDetector::locate4(const glm::vec3 p[4], const uint32_t start[4], uint32_
 }
 
 void PelDetector::buildStencil(const Sample& c, const PelSpec& spec, Stencil& st, PelStats& stats,
-                               const Stencil* near) const {
+                               const Stencil* near, PelHint* hint) const {
   const float gl = glm::length(c.grad);
   const glm::vec3 n = gl > 0.0f ? c.grad / gl : glm::vec3(0, 0, 1);
   // Next to a stencil already built (the side points lie gamma, a few pixels, from the
@@ -162,12 +162,25 @@ void PelDetector::buildStencil(const Sample& c, const PelSpec& spec, Stencil& st
   st.delta = spec.alpha * r;
   const glm::vec3 dirs[4] = {st.u, -st.u, st.v, -st.v};
   uint32_t start[4];
+  const bool hinted = !near && hint && hint->valid;
+  const float hintRadius2 = 0.25f * st.delta * st.delta;
   for (int k = 0; k < 4; ++k) {
     st.p[k] = c.p + st.delta * dirs[k];
     start[k] = near && near->inside[k] ? near->tet[k] : c.tet;
+    if (hinted && hint->tet[k] != kBoundary) {
+      const glm::vec3 gap = hint->p[k] - st.p[k];
+      if (glm::dot(gap, gap) < hintRadius2) start[k] = hint->tet[k];
+    }
   }
   locate4(st.p, start, st.tet, st.grad, stats);
   for (int k = 0; k < 4; ++k) st.inside[k] = st.tet[k] != kBoundary;
+  if (!near && hint) {
+    hint->valid = true;
+    for (int k = 0; k < 4; ++k) {
+      hint->p[k] = st.p[k];
+      hint->tet[k] = st.tet[k];
+    }
+  }
 }
 
 glm::vec3 PelDetector::illuminationGradient(const Sample& c, const Stencil& st, const glm::vec3& light,
@@ -199,7 +212,7 @@ glm::vec3 PelDetector::illuminationGradient(const Sample& c, const Stencil& st, 
 }
 
 PelResult PelDetector::evaluate(const glm::vec3& x, uint32_t tet, const glm::vec3& eye, float pixelSize,
-                                const PelSpec& spec, PelStats& stats) const {
+                                const PelSpec& spec, PelStats& stats, PelHint* hint) const {
   PelResult result;
   ++stats.evaluations;
   Sample c;
@@ -207,7 +220,7 @@ PelResult PelDetector::evaluate(const glm::vec3& x, uint32_t tet, const glm::vec
   c.tet = locate(x, tet, c.grad, stats, &c.radius);
   if (c.tet == kBoundary) return result;
   Stencil st;
-  buildStencil(c, spec, st, stats);
+  buildStencil(c, spec, st, stats, nullptr, hint);
   const float gamma = spec.beta * pixelSize;
   const float scale = kPelReferencePixel / pixelSize;
   // The side samples x -+ gamma w depend on the light (through w): located per light, each

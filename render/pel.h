@@ -72,6 +72,16 @@ struct PelResult {
   float scaled = 0.0f;    // strength * (kPelReferencePixel / d_p)^2
 };
 
+// What one evaluation leaves for the next in the same tile: its centre stencil's sample
+// points and their tets. The next pixel's samples lie about a pixel away, so their walks
+// start there (one cell, mostly) instead of at the hit's tet (a stencil spacing away). Per
+// tile, in pixel order: the result never depends on the thread count.
+struct PelHint {
+  bool valid = false;
+  glm::vec3 p[4];
+  uint32_t tet[4];
+};
+
 class PelDetector {
  public:
   // Keeps references; needs mesh.barycentric and mesh.insphere (TetMesh::computeGeometry).
@@ -83,8 +93,9 @@ class PelDetector {
   void useCells(const glm::uvec4* cells) { cells_ = cells; }
 
   // x: the hit (unit cube), in tet; eye: the PEL light at the viewer; pixelSize: d_p at x.
+  // hint (optional): the last evaluation's in this tile, updated.
   PelResult evaluate(const glm::vec3& x, uint32_t tet, const glm::vec3& eye, float pixelSize, const PelSpec& spec,
-                     PelStats& stats) const;
+                     PelStats& stats, PelHint* hint = nullptr) const;
 
   // The tet containing p, walking the adjacency from `start` towards the most negative
   // barycentric coordinate; kBoundary when the walk leaves the mesh or runs out of steps.
@@ -104,8 +115,10 @@ class PelDetector {
   // Four locations at once (interleaved walks); found[k] = kBoundary when outside.
   void locate4(const glm::vec3 p[4], const uint32_t start[4], uint32_t found[4], glm::vec3 grad[4],
                PelStats& stats) const;
+  // near: a stencil a few pixels away whose basis and tets to follow; else hint (if any) gives
+  // the walks' starts where its points lie within half a spacing of this stencil's, and is updated.
   void buildStencil(const Sample& center, const PelSpec& spec, Stencil& st, PelStats& stats,
-                    const Stencil* near = nullptr) const;
+                    const Stencil* near = nullptr, PelHint* hint = nullptr) const;
   // grad I at the centre from its stencil (central differences). With curvature set, also
   // d2I/dw2 along w = grad I / |grad I| from the same samples (the uu and vv differences; no
   // uv term, so an estimate), 0 unless all four samples are inside.

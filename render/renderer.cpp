@@ -41,6 +41,7 @@ struct Renderer::PixelOut {
   double walkLength = 0;
   int segments = 0;
   bool pelTested = false, line = false;  // the first line test along the ray
+  PelHint* pelHint = nullptr;            // the tile's (see PelHint)
   float lineStrength = NAN, lineScaled = NAN;
 };
 
@@ -214,7 +215,7 @@ void Renderer::isoHit(const RenderSettings& s, const View& view, const IsoHit& h
   const glm::vec3 hitPoint = h.origin + h.t * h.direction;
   // Only where the hit can still show: a line behind 1/256 of transmittance changes no pixel.
   if (iso.pel.enabled && 1.0f - acc.a > 1.0f / 256.0f) {
-    const PelResult r = pel_.evaluate(hitPoint, h.tet, view.eye, view.pixelSizeAt(hitPoint), iso.pel, stats.pel);
+    const PelResult r = pel_.evaluate(hitPoint, h.tet, view.eye, view.pixelSizeAt(hitPoint), iso.pel, stats.pel, out.pelHint);
     if (!out.pelTested) {
       out.pelTested = true;
       out.line = r.line;
@@ -468,12 +469,14 @@ Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStat
     for (int ti = r.begin(); ti != r.end(); ++ti) {
       RenderStats& st = tileStats[size_t(ti)];
       const int x0 = (ti % tilesX) * tile, y0 = (ti / tilesX) * tile;
+      PelHint hint;
       for (int y = y0; y < std::min(H, y0 + tile); ++y)
         for (int x = x0; x < std::min(W, x0 + tile); ++x) {
           Ray ray = camera.ray(x + 0.5, y + 0.5);
           float back = startDistance(ray);
           Ray walk{ray.origin - back * ray.direction, ray.direction};
           PixelOut out;
+          out.pelHint = &hint;
           ++st.rays;
           dispatch(walk, back, s, view, out, st, nullptr);
           if (out.stepCap) {
