@@ -703,6 +703,7 @@ void fields(Io& io, RenderDesc& r) {
   io.field("style", r.style);
   io.field("tile_size", r.tileSize, closed(1, 1024));
   io.field("max_steps", r.maxSteps, closed(1, INT_MAX));
+  io.field("skip_empty", r.skipEmpty);
 }
 
 template <class Io>

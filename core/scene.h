@@ -153,6 +153,7 @@ struct RenderDesc {
   RenderStyle style = RenderStyle::Shaded;
   int tileSize = 16;
   int maxSteps = 1 << 20;  // per ray: a bug becomes a diagnostic, not a hang
+  bool skipEmpty = true;   // jump over tets that add nothing (Renderer: empty-space skipping)
 };
 
 struct OutputDesc {

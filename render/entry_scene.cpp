@@ -2,6 +2,7 @@
 
 #include <embree3/rtcore.h>
 
+#include <algorithm>
 #include <string>
 
 #include "core/error.h"
@@ -39,7 +40,9 @@ void entryFilter(const RTCFilterFunctionNArguments* args) {
 
 }  // namespace
 
-EntryScene::EntryScene(const TetMesh& mesh) : impl_(new Impl) {
+EntryScene::EntryScene(const TetMesh& mesh) : EntryScene(mesh, mesh.boundaryFaces) {}
+
+EntryScene::EntryScene(const TetMesh& mesh, std::vector<uint32_t> faces) : impl_(new Impl) {
   Timer timer;
   impl_->device = rtcNewDevice("verbose=0");
   if (!impl_->device) throw Error("cannot create an Embree device");
@@ -47,16 +50,16 @@ EntryScene::EntryScene(const TetMesh& mesh) : impl_(new Impl) {
   rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
   rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
 
-  const size_t nf = mesh.boundaryFaces.size();
+  std::sort(faces.begin(), faces.end());  // query() finds the face to skip by binary search
+  const size_t nf = faces.size();
   // Compact vertex buffer of the boundary vertices only.
   std::vector<uint32_t> remap(mesh.vertexCount(), kBoundary);
   std::vector<uint32_t> used;
-  impl_->faceCodes = mesh.boundaryFaces;
+  impl_->faceCodes = std::move(faces);
   impl_->normals.resize(nf);
-  RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
   std::vector<uint32_t> indices(3 * nf);
   for (size_t f = 0; f < nf; ++f) {
-    uint32_t code = mesh.boundaryFaces[f];
+    uint32_t code = impl_->faceCodes[f];
     const glm::uvec4& q = mesh.tets[codeTet(code)];
     const auto& fv = kFaceVertices[codeFace(code)];
     for (int k = 0; k < 3; ++k) {
@@ -70,20 +73,23 @@ EntryScene::EntryScene(const TetMesh& mesh) : impl_(new Impl) {
     glm::vec3 a = mesh.positions[q[fv[0]]], b = mesh.positions[q[fv[1]]], c = mesh.positions[q[fv[2]]];
     impl_->normals[f] = glm::cross(b - a, c - a);
   }
-  auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                         3 * sizeof(float), used.size()));
-  for (size_t i = 0; i < used.size(); ++i) {
-    vb[3 * i] = mesh.positions[used[i]].x;
-    vb[3 * i + 1] = mesh.positions[used[i]].y;
-    vb[3 * i + 2] = mesh.positions[used[i]].z;
+  if (nf > 0) {  // an empty scene (nothing to walk) needs no geometry: every query misses
+    RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                           3 * sizeof(float), used.size()));
+    for (size_t i = 0; i < used.size(); ++i) {
+      vb[3 * i] = mesh.positions[used[i]].x;
+      vb[3 * i + 1] = mesh.positions[used[i]].y;
+      vb[3 * i + 2] = mesh.positions[used[i]].z;
+    }
+    auto* ib = static_cast<uint32_t*>(
+        rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), nf));
+    std::copy(indices.begin(), indices.end(), ib);
+    rtcSetGeometryIntersectFilterFunction(geom, entryFilter);
+    rtcCommitGeometry(geom);
+    rtcAttachGeometry(impl_->scene, geom);
+    rtcReleaseGeometry(geom);
   }
-  auto* ib = static_cast<uint32_t*>(
-      rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), nf));
-  std::copy(indices.begin(), indices.end(), ib);
-  rtcSetGeometryIntersectFilterFunction(geom, entryFilter);
-  rtcCommitGeometry(geom);
-  rtcAttachGeometry(impl_->scene, geom);
-  rtcReleaseGeometry(geom);
   rtcCommitScene(impl_->scene);
   if (RTCError err = rtcGetDeviceError(impl_->device); err != RTC_ERROR_NONE)
     throw Error("Embree failed to build the entry scene (error " + std::to_string(int(err)) + ")");

@@ -22,6 +22,9 @@ struct EntryHit {
 class EntryScene {
  public:
   explicit EntryScene(const TetMesh& mesh);
+  // The same for a set of faces (sorted codes, each oriented out of its tet): the boundary of
+  // a part of the mesh, e.g. the tets a frame must walk (Renderer's empty-space skipping).
+  EntryScene(const TetMesh& mesh, std::vector<uint32_t> faces);
   ~EntryScene();
   EntryScene(const EntryScene&) = delete;
   EntryScene& operator=(const EntryScene&) = delete;

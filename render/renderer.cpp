@@ -240,12 +240,13 @@ void Renderer::isoHit(const RenderSettings& s, const View& view, const IsoHit& h
 }
 
 template <bool kVolume, bool kIso, bool kLog, bool kChords>
-void Renderer::traceRay(const Ray& ray, float tStart, const RenderSettings& s, const View& view, PixelOut& out,
-                        RenderStats& stats, std::vector<TraceStep>* log) const {
+void Renderer::traceRay(const Ray& ray, float tStart, const RenderSettings& s, const View& view,
+                        const WalkRegion* region, PixelOut& out, RenderStats& stats, std::vector<TraceStep>* log) const {
   const int isoCount = static_cast<int>(s.isosurfaces.size());
+  const EntryScene& entry = region ? *region->entry : entry_;
   EntryHit hit;
   ++stats.entryQueries;
-  if (!entry_.next(ray.origin, ray.direction, 0.0f, kBoundary, hit)) return;
+  if (!entry.next(ray.origin, ray.direction, 0.0f, kBoundary, hit)) return;
   ++stats.raysInMesh;
   // The walk's frame starts at the first entry point: coordinates relative to a nearby origin
   // keep the projections, and so every crossing depth, accurate to float resolution of the
@@ -326,6 +327,8 @@ void Renderer::traceRay(const Ray& ray, float tStart, const RenderSettings& s, c
     const int exitFace = localIndex(q, r[io].id);
     const uint32_t code = faceCode(tet, static_cast<uint32_t>(exitFace));
     const uint32_t nb = cell.neighbor[exitFace];
+    // Leaving the walked part: at the mesh's boundary, or into a tet that adds nothing.
+    const bool leaves = nb == kBoundary || (region && !region->walked(codeTet(nb)));
     float tOut, sOut;
     // Outward edges of (v, x, y): v->x is d[ix], x->y is -e[iy], y->v is -d[iy].
     crossing(v, r[ix], r[iy], d[ix], -e[iy], -d[iy], w, tOut, sOut);
@@ -387,11 +390,12 @@ void Renderer::traceRay(const Ray& ray, float tStart, const RenderSettings& s, c
       }
     }
 
-    if (nb == kBoundary) {
-      // Left the mesh: Embree finds where the ray enters again (cavities, holes, seams).
+    if (leaves) {
+      // Left the mesh (or the walked part): Embree finds where the ray enters again
+      // (cavities, holes, seams; the next tet that counts).
       ++stats.entryQueries;
       const float tNear = std::max({tOut - 1e-5f, chordStart + 1e-7f, 0.0f});
-      if (!entry_.next(frame.o, frame.d, tNear, code, hit)) break;
+      if (!entry.next(frame.o, frame.d, tNear, code, hit)) break;
       ++stats.reentries;
       tet = codeTet(hit.faceCode);
       entryFace = static_cast<int>(codeFace(hit.faceCode));
@@ -420,20 +424,20 @@ void Renderer::traceRay(const Ray& ray, float tStart, const RenderSettings& s, c
   stats.ambiguousExits += ambiguous;
 }
 
-void Renderer::dispatch(const Ray& ray, float tStart, const RenderSettings& s, const View& view, PixelOut& out,
-                        RenderStats& stats, std::vector<TraceStep>* log) const {
+void Renderer::dispatch(const Ray& ray, float tStart, const RenderSettings& s, const View& view,
+                        const WalkRegion* region, PixelOut& out, RenderStats& stats, std::vector<TraceStep>* log) const {
   const bool iso = !s.isosurfaces.empty();
   const bool volume = s.volume && s.style != RenderStyle::Lines;
   if (log) {
-    traceRay<true, true, true>(ray, tStart, s, view, out, stats, log);
+    traceRay<true, true, true>(ray, tStart, s, view, region, out, stats, log);
   } else if (volume && iso) {
-    traceRay<true, true, false>(ray, tStart, s, view, out, stats, nullptr);
+    traceRay<true, true, false>(ray, tStart, s, view, region, out, stats, nullptr);
   } else if (volume) {
-    traceRay<true, false, false>(ray, tStart, s, view, out, stats, nullptr);
+    traceRay<true, false, false>(ray, tStart, s, view, region, out, stats, nullptr);
   } else if (iso) {
-    traceRay<false, true, false>(ray, tStart, s, view, out, stats, nullptr);
+    traceRay<false, true, false>(ray, tStart, s, view, region, out, stats, nullptr);
   } else {
-    traceRay<false, false, false>(ray, tStart, s, view, out, stats, nullptr);
+    traceRay<false, false, false>(ray, tStart, s, view, region, out, stats, nullptr);
   }
 }
 
@@ -458,6 +462,7 @@ Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStat
     frame.lineScaled.assign(n, NAN);
   }
   const View view = makeView(camera);
+  const std::shared_ptr<const WalkRegion> region = walkRegion(s);
   const int tile = std::max(1, s.tileSize);
   const int tilesX = (W + tile - 1) / tile, tilesY = (H + tile - 1) / tile;
   std::vector<RenderStats> tileStats(size_t(tilesX) * tilesY);
@@ -478,7 +483,7 @@ Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStat
           PixelOut out;
           out.pelHint = &hint;
           ++st.rays;
-          dispatch(walk, back, s, view, out, st, nullptr);
+          dispatch(walk, back, s, view, region.get(), out, st, nullptr);
           if (out.stepCap) {
             if (!st.stepCapRays) {
               st.firstStepCapX = x;
@@ -514,6 +519,100 @@ Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStat
   return frame;
 }
 
+namespace {
+// Layers of skippable tets next to the walked ones that are walked anyway (walkRegion()).
+constexpr int kSkipMargin = 4;
+}  // namespace
+
+std::shared_ptr<const Renderer::WalkRegion> Renderer::walkRegion(const RenderSettings& s) const {
+  if (!s.skipEmpty) return nullptr;
+  // What the region depends on: whether the volume is drawn, the attenuation of the transfer
+  // function (its control points), and the isovalues.
+  const bool volume = s.volume && s.style != RenderStyle::Lines;
+  const TransferFunction& tf = pre_.transferFunction();
+  std::string key(volume ? "v" : "-");
+  auto addFloat = [&key](float f) { key.append(reinterpret_cast<const char*>(&f), sizeof f); };
+  if (volume)
+    for (const TfPoint& p : tf.points()) {
+      addFloat(p.value);
+      addFloat(p.attenuation);
+    }
+  key += '|';
+  for (const IsoSpec& iso : s.isosurfaces) addFloat(iso.value);
+  // Built outside the lock: the build runs TBB tasks, and a thread waiting for them may take
+  // up another frame's render (sweep --jobs), which would then wait for this lock.
+  {
+    std::lock_guard<std::mutex> lock(regionMutex_);
+    for (const auto& [k, r] : regions_)
+      if (k == key) return r;
+  }
+  Timer timer;
+  const size_t m = mesh_.tetCount();
+  auto region = std::make_shared<WalkRegion>();
+  region->walkBits.assign((m + 31) / 32, 0u);
+  // One word of 32 tets per task: no two tasks write the same word.
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, region->walkBits.size(), 1024), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t w = r.begin(); w != r.end(); ++w) {
+      uint32_t bits = 0;
+      for (size_t t = 32 * w; t < std::min(m, 32 * w + 32); ++t) {
+        const glm::uvec4& q = cells_[t].vertex;
+        float lo = scalar_[q[0]], hi = lo;
+        for (int k = 1; k < 4; ++k) {
+          lo = std::min(lo, scalar_[q[k]]);
+          hi = std::max(hi, scalar_[q[k]]);
+        }
+        bool walk = volume && !tf.transparentOver(lo, hi);
+        for (const IsoSpec& iso : s.isosurfaces) walk = walk || (iso.value >= lo && iso.value <= hi);
+        if (walk) bits |= 1u << (t - 32 * w);
+      }
+      region->walkBits[w] = bits;
+    }
+  });
+  // Grown by a few layers of tets: an Embree query costs about what 15 steps do, so a gap of
+  // a few tets (a thin transparent sheet) is cheaper to walk than to jump. The walk crosses
+  // the added tets at no cost to the picture (they add exactly nothing).
+  for (int layer = 0; layer < kSkipMargin; ++layer) {
+    std::vector<uint32_t> grown = region->walkBits;
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, grown.size(), 1024), [&](const tbb::blocked_range<size_t>& r) {
+      for (size_t w = r.begin(); w != r.end(); ++w) {
+        for (size_t t = 32 * w; t < std::min(m, 32 * w + 32); ++t) {
+          if (region->walked(uint32_t(t))) continue;
+          for (int f = 0; f < 4; ++f) {
+            const uint32_t nb = cells_[t].neighbor[f];
+            if (nb != kBoundary && region->walked(codeTet(nb))) {
+              grown[w] |= 1u << (t - 32 * w);
+              break;
+            }
+          }
+        }
+      }
+    });
+    region->walkBits.swap(grown);
+  }
+  for (uint32_t bits : region->walkBits) region->walkedTets += uint64_t(__builtin_popcount(bits));
+  // Not worth the extra Embree queries when little can be skipped.
+  std::shared_ptr<const WalkRegion> result;
+  if (double(region->walkedTets) <= 0.9 * double(m)) {
+    std::vector<uint32_t> faces;
+    for (uint32_t t = 0; t < uint32_t(m); ++t) {
+      if (!region->walked(t)) continue;
+      for (uint32_t f = 0; f < 4; ++f) {
+        const uint32_t nb = cells_[t].neighbor[f];
+        if (nb == kBoundary || !region->walked(codeTet(nb))) faces.push_back(faceCode(t, f));
+      }
+    }
+    region->entry = std::make_unique<EntryScene>(mesh_, std::move(faces));
+    region->buildSeconds = timer.seconds();
+    result = region;
+  }
+  std::lock_guard<std::mutex> lock(regionMutex_);
+  for (const auto& [k, r] : regions_)
+    if (k == key) return r;  // another frame built it meanwhile
+  if (regions_.size() >= 4) regions_.erase(regions_.begin());
+  regions_.emplace_back(key, result);
+  return result;
+}
+
 glm::vec4 Renderer::tracePixel(const Camera& camera, const RenderSettings& s, int x, int y,
                                std::vector<TraceStep>& steps) const {
   Ray ray = camera.ray(x + 0.5, y + 0.5);
@@ -521,7 +620,8 @@ glm::vec4 Renderer::tracePixel(const Camera& camera, const RenderSettings& s, in
   Ray walk{ray.origin - back * ray.direction, ray.direction};
   PixelOut out;
   RenderStats st;
-  dispatch(walk, back, s, makeView(camera), out, st, &steps);
+  const std::shared_ptr<const WalkRegion> region = walkRegion(s);
+  dispatch(walk, back, s, makeView(camera), region.get(), out, st, &steps);
   const glm::vec4 bg = s.background;
   return out.acc + (1.0f - out.acc.a) * glm::vec4(glm::vec3(bg) * bg.a, bg.a);
 }
@@ -549,7 +649,7 @@ Renderer::ChordCheck Renderer::checkChords(const Ray& ray) const {
   s.maxSteps = 1 << 22;
   PixelOut out;
   RenderStats st;
-  traceRay<false, false, false, true>(ray, 0.0f, s, View{}, out, st, nullptr);
+  traceRay<false, false, false, true>(ray, 0.0f, s, View{}, nullptr, out, st, nullptr);
   check.walkLength = out.walkLength;
   check.walkSegments = out.segments;
   check.stepCap = out.stepCap;
@@ -606,6 +706,7 @@ RenderSettings makeRenderSettings(const SceneDesc& scene, const Normalization& n
   s.earlyTermination = scene.render.earlyTermination;
   s.tileSize = scene.render.tileSize;
   s.maxSteps = scene.render.maxSteps;
+  s.skipEmpty = scene.render.skipEmpty;
   return s;
 }
 

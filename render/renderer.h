@@ -12,6 +12,8 @@
 // render/CMakeLists.txt builds this file without floating-point contraction.
 #include <cstdint>
 #include <functional>
+#include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -52,6 +54,7 @@ struct RenderSettings {
   float earlyTermination = 0.99f;
   int tileSize = 16;
   int maxSteps = 1 << 20;
+  bool skipEmpty = true;  // empty-space skipping (Renderer::WalkRegion)
 };
 constexpr int kMaxIsosurfaces = 32;
 
@@ -61,7 +64,7 @@ struct RenderStats {
   uint64_t raysInMesh = 0;       // rays that entered the mesh at least once
   uint64_t cellSteps = 0;        // cells crossed (segments integrated)
   uint64_t entryQueries = 0;     // Embree queries (first entries and re-entries)
-  uint64_t reentries = 0;        // entries after leaving the mesh (non-convex boundary)
+  uint64_t reentries = 0;        // entries after leaving the mesh (non-convex boundary) or a skipped gap
   uint64_t isoHits = 0;
   uint64_t behindEyeSteps = 0;   // steps walked to reach an eye inside the mesh's bounds
   uint64_t ambiguousExits = 0;   // degenerate exit choices (ray exactly through an edge/vertex)
@@ -124,6 +127,23 @@ class Renderer {
   ChordCheck checkChords(const Ray& ray) const;
 
   const EntryScene& entryScene() const { return entry_; }
+
+  // Empty-space skipping. The tets a frame must walk: those whose scalar range meets the
+  // transfer function's non-zero attenuation (when the volume is drawn) or holds an isovalue.
+  // The others add exactly nothing to a ray, so the walk leaves the mesh where it would enter
+  // one, and an Embree scene of the walked part's boundary (faces of walked tets whose
+  // neighbour is skipped or outside) finds where it enters again. Built per transfer
+  // function and isovalues, kept for the next frames (a few at once).
+  struct WalkRegion {
+    std::vector<uint32_t> walkBits;  // bit t: tet t is walked
+    std::unique_ptr<EntryScene> entry;
+    uint64_t walkedTets = 0;
+    double buildSeconds = 0;
+    bool walked(uint32_t t) const { return (walkBits[t >> 5] >> (t & 31)) & 1u; }
+  };
+  // The region a frame with these settings walks; null when there is nothing worth skipping
+  // (skipEmpty off, or fewer than 10 % of the tets could be skipped).
+  std::shared_ptr<const WalkRegion> walkRegion(const RenderSettings& settings) const;
   // Bytes of the renderer's own arrays: the walk's per-tet records and per-vertex copy.
   uint64_t ownBytes() const { return cells_.capacity() * sizeof(WalkCell) + vertices_.capacity() * sizeof(glm::vec4); }
   const TetMesh& mesh() const { return mesh_; }
@@ -152,11 +172,12 @@ class Renderer {
   void isoHit(const RenderSettings& s, const View& view, const IsoHit& hit, glm::vec4& acc, PixelOut& out,
               RenderStats& stats) const;
   // kChords: sum the in-mesh length (for checkChords only).
+  // region: the tets to walk (null: all of them).
   template <bool kVolume, bool kIso, bool kLog, bool kChords = false>
-  void traceRay(const Ray& ray, float tStart, const RenderSettings& s, const View& view, PixelOut& out,
-                RenderStats& stats, std::vector<TraceStep>* log) const;
-  void dispatch(const Ray& ray, float tStart, const RenderSettings& s, const View& view, PixelOut& out,
-                RenderStats& stats, std::vector<TraceStep>* log) const;
+  void traceRay(const Ray& ray, float tStart, const RenderSettings& s, const View& view, const WalkRegion* region,
+                PixelOut& out, RenderStats& stats, std::vector<TraceStep>* log) const;
+  void dispatch(const Ray& ray, float tStart, const RenderSettings& s, const View& view, const WalkRegion* region,
+                PixelOut& out, RenderStats& stats, std::vector<TraceStep>* log) const;
   float startDistance(const Ray& ray) const;
   double facePlaneT(const Ray& ray, uint32_t faceCode) const;
   float boundaryT(const glm::vec3& origin, const glm::vec3& direction, uint32_t faceCode, float fallback) const;
@@ -177,6 +198,9 @@ class Renderer {
   EntryScene entry_;
   PelDetector pel_;
   glm::vec3 boundsLo_, boundsHi_;
+  // The last few walk regions, by what they depend on (walkRegion()).
+  mutable std::mutex regionMutex_;
+  mutable std::vector<std::pair<std::string, std::shared_ptr<const WalkRegion>>> regions_;
 };
 
 // RenderSettings from a scene (lights mapped into unit-cube coordinates).

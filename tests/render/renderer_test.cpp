@@ -120,6 +120,65 @@ TEST(Renderer, OutputIndependentOfThreadCount) {
   }
 }
 
+// Empty-space skipping: the tets whose range lies where the TF is transparent and holds no
+// isovalue add nothing, so jumping over them (Embree from the walked part's boundary) gives the
+// same picture to float rounding, with fewer cell steps; also from an eye inside the mesh,
+// with the volume off (only the isosurfaces' tets walked), and on any thread count.
+TEST(Renderer, EmptySpaceSkippingChangesOnlyTheSteps) {
+  auto torus = [](const glm::dvec3& p) { return std::hypot(0.6 - std::hypot(p.x, p.y), p.z) - 0.25; };
+  // Opaque inside the torus and a shell around it, transparent beyond 0.3; an isosurface in
+  // the transparent part (0.45) must still be drawn.
+  TransferFunction tf({TfPoint{-0.25f, {0.2f, 0.4f, 0.9f}, 3.0f}, TfPoint{0.1f, {0.9f, 0.5f, 0.2f}, 1.0f},
+                       TfPoint{0.3f, {0.9f, 0.9f, 0.9f}, 0.0f}});
+  RenderFixture fx(test::gridMesh(32, GridSplit::Six, "t", torus), tf);
+  RenderSettings s;
+  s.isosurfaces = {IsoSpec{0.45f, glm::vec3(0.9f), 0.5f, {}}};
+  s.lights = {LightSpec{}};
+  RenderSettings off = s;
+  off.skipEmpty = false;
+  auto region = fx.renderer->walkRegion(s);
+  ASSERT_TRUE(region);
+  EXPECT_LT(region->walkedTets, uint64_t(0.9 * double(fx.mesh.tetCount())));
+  EXPECT_FALSE(fx.renderer->walkRegion(off));
+  auto compare = [&](const Camera& cam, const RenderSettings& a, const RenderSettings& b, const char* what) {
+    RenderStats sa, sb;
+    const Frame fa = fx.renderer->render(cam, a, sa), fb = fx.renderer->render(cam, b, sb);
+    float maxDiff = 0.0f;
+    for (size_t i = 0; i < fa.color.size(); ++i)
+      for (int c = 0; c < 4; ++c) maxDiff = std::max(maxDiff, std::abs(fa.color[i][c] - fb.color[i][c]));
+    EXPECT_LT(maxDiff, 2e-5f) << what;
+    EXPECT_EQ(fa.isoId, fb.isoId) << what;
+    for (size_t i = 0; i < fa.depth.size(); ++i)
+      if (std::isfinite(fa.depth[i])) {
+        EXPECT_NEAR(fa.depth[i], fb.depth[i], 1e-5f) << what << " pixel " << i;
+      }
+    EXPECT_EQ(sa.stepCapRays + sb.stepCapRays, 0u) << what;
+    EXPECT_EQ(sa.isoHits, sb.isoHits) << what;
+    EXPECT_LT(double(sb.cellSteps), 0.95 * double(sa.cellSteps)) << what;
+    EXPECT_GT(sb.reentries, sa.reentries) << what;
+  };
+  compare(test::lookAt({1.4, -2.1, 1.6}, 72, 64, 40.0), off, s, "outside");
+  // An eye in a skipped corner of the box, inside the mesh.
+  compare(Camera(Projection::Perspective, {0.45, -0.45, 0.45}, {0.0, 0.0, 0.0}, {0.0, 0.0, 1.0}, 70.0, 1.0, 48, 48),
+          off, s, "inside");
+  RenderSettings isoOnly = s, isoOnlyOff = off;
+  isoOnly.volume = isoOnlyOff.volume = false;
+  isoOnly.isosurfaces = isoOnlyOff.isosurfaces = {IsoSpec{0.0f, glm::vec3(0.9f), 1.0f, {}}};
+  auto isoRegion = fx.renderer->walkRegion(isoOnly);
+  ASSERT_TRUE(isoRegion);
+  EXPECT_LT(isoRegion->walkedTets, region->walkedTets);
+  compare(test::lookAt({1.4, -2.1, 1.6}, 72, 64, 40.0), isoOnlyOff, isoOnly, "isosurface only");
+  // The same bits on any thread count.
+  std::vector<Frame> frames;
+  for (int threads : {1, 2, 8}) {
+    tbb::global_control gc(tbb::global_control::max_allowed_parallelism, threads);
+    RenderStats stats;
+    frames.push_back(fx.renderer->render(test::lookAt({1.4, -2.1, 1.6}, 40, 32, 40.0), s, stats));
+  }
+  for (size_t k = 1; k < frames.size(); ++k)
+    EXPECT_EQ(0, std::memcmp(frames[0].color.data(), frames[k].color.data(), frames[0].color.size() * 16));
+}
+
 TEST(Renderer, CameraInsideTheMesh) {
   // A constant box seen from its centre: every ray travels 0.5 unit-cube lengths or more.
   const float tau = 2.0f;
