@@ -1,3 +1,13 @@
 file(GLOB PHOTIC_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+list(REMOVE_ITEM PHOTIC_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/sweep_mpi.cpp)
+
+# MPI is linked into photic but compiled into this one file: no other file sees mpi.h.
+add_library(photic_sweep_mpi STATIC sweep_mpi.cpp)
+target_link_libraries(photic_sweep_mpi PRIVATE photic::core photic_warnings)
+if(PHOTIC_MPI)
+  target_link_libraries(photic_sweep_mpi PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(photic_sweep_mpi PRIVATE PHOTIC_WITH_MPI)
+endif()
+
 add_executable(photic ${PHOTIC_CLI_SOURCES})
-target_link_libraries(photic PRIVATE photic::render CLI11::CLI11 photic_warnings)
+target_link_libraries(photic PRIVATE photic_sweep_mpi photic::render CLI11::CLI11 photic_warnings)

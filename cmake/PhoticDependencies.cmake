@@ -19,3 +19,17 @@ target_link_libraries(photic_tetgen INTERFACE ${TETGEN_LIBRARY})
 # Header-only CGAL 5.5 (it brings Boost, GMP and MPFR); linked only by the builder objects.
 set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
 find_package(CGAL REQUIRED)
+
+# MPI, optional: `mpirun -np N photic sweep ...` shares the frames across ranks. Only
+# cli/sweep_mpi.cpp sees mpi.h (cli/CMakeLists.txt). The C++ bindings are not used.
+option(PHOTIC_WITH_MPI "Build photic sweep with MPI when MPI is found" ON)
+set(PHOTIC_MPI OFF)
+if(PHOTIC_WITH_MPI)
+  set(MPI_CXX_SKIP_MPICXX ON)
+  find_package(MPI COMPONENTS CXX)
+  if(MPI_CXX_FOUND)
+    set(PHOTIC_MPI ON)
+  else()
+    message(STATUS "MPI not found (Debian: libopenmpi-dev): photic sweep runs in one process")
+  endif()
+endif()
