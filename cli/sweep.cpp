@@ -4,15 +4,24 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <exception>
 #include <filesystem>
+#include <functional>
 #include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <thread>
 
 #include "cli/commands.h"
+#include "cli/folder_lock.h"
 #include "cli/progress_bar.h"
 #include "cli/scene_setup.h"
+#include "cli/sweep_mpi.h"
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/scene.h"
@@ -165,6 +174,7 @@ struct Combination {
   std::vector<std::string> sources;
   SceneDesc scene;
   std::string hash;  // of the scene and the format: a manifest entry with it is this frame
+  std::string tableKey;  // frames with the same key share a pre-integration table
 };
 
 struct SweepPlan {
@@ -248,7 +258,10 @@ SweepPlan planSweep(const SweepArgs& args) {
   if (plan.extension.empty()) plan.extension = ".png";
   if (plan.extension.size() < 2 || plan.extension.find_first_of("/\\") != std::string::npos)
     throw InputError("--format: expected an image format such as png or exr, found '" + args.format + "'");
-  for (Combination& c : plan.frames) c.hash = fnv1a(sceneToJson(c.scene) + plan.extension);
+  for (Combination& c : plan.frames) {
+    c.hash = fnv1a(sceneToJson(c.scene) + plan.extension);
+    c.tableKey = tableKey(c.scene);
+  }
   return plan;
 }
 
@@ -366,114 +379,354 @@ std::vector<std::string> labelNames(const std::vector<std::string>& keys) {
   return names;
 }
 
-void runSweep(const SweepArgs& args) {
-  Timer total;
-  const SweepPlan plan = planSweep(args);
-  const size_t n = plan.frames.size();
-  std::error_code ec;
-  fs::create_directories(args.outdir, ec);
-  if (ec || !fs::is_directory(args.outdir))
-    throw InputError(args.outdir + ": cannot create the output folder" + (ec ? ": " + ec.message() : std::string()));
-  removeStaleTemporaries(args.outdir);
-  Manifest manifest;
-  manifest.arguments = argumentsJson(args, plan);
-  manifest.keys = plan.keys;
-  manifest.frameCount = n;
-  manifest.entries.assign(n, OrderedJson());
-  resumeFrom(args, plan, manifest);
-  const size_t skipped = size_t(std::count_if(manifest.entries.begin(), manifest.entries.end(),
-                                              [](const OrderedJson& e) { return !e.is_null(); }));
-
-  std::unique_ptr<tbb::global_control> threads;
-  if (args.threads > 0)
-    threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, args.threads);
-  std::unique_ptr<PreparedScene> prepared;
-  size_t rendered = 0, tables = 0;
+// What a rank hands back for a batch of frames it rendered.
+struct BatchResult {
+  std::vector<OrderedJson> entries;  // the frames' manifest entries, in batch order
   uint64_t stepCapRays = 0;
-  ProgressBar bar("sweep", !args.quiet);
-  auto printJson = [&](size_t i, bool skipped) {
-    if (!args.json) return;
-    OrderedJson line = manifest.entries[i];
-    line["skipped"] = skipped;
-    bar.clear();
-    std::printf("%s\n", line.dump().c_str());
-    std::fflush(stdout);
+  size_t tables = 0;  // pre-integration tables rebuilt for the batch
+};
+
+OrderedJson resultJson(const BatchResult& r) {
+  return {{"entries", r.entries}, {"step_cap_rays", r.stepCapRays}, {"tables", r.tables}};
+}
+
+BatchResult resultFromJson(const OrderedJson& j) {
+  BatchResult r;
+  for (const OrderedJson& e : j.at("entries")) r.entries.push_back(e);
+  r.stepCapRays = j.at("step_cap_rays").get<uint64_t>();
+  r.tables = j.at("tables").get<size_t>();
+  return r;
+}
+
+// A rank's frames render on a scene it prepares on its first frame (a rank without frames
+// loads nothing). follow, if set, is told the tiles done of a frame rendered alone.
+BatchResult renderBatch(const SweepArgs& args, const SweepPlan& plan, const std::vector<size_t>& batch,
+                        std::unique_ptr<PreparedScene>& prepared,
+                        const std::function<void(size_t frame, int done, int tiles)>& follow) {
+  BatchResult result;
+  if (!prepared) prepared = prepareScene(plan.frames[batch[0]].scene);
+  else result.tables += refreshTable(*prepared, plan.frames[batch[0]].scene);
+  std::vector<RenderStats> stats(batch.size());
+  auto renderOne = [&](size_t b) {
+    const Combination& c = plan.frames[batch[b]];
+    const std::string path = args.outdir + "/" + frameName(batch[b], plan.extension);
+    const Camera camera = sceneCamera(c.scene, prepared->mesh);
+    const RenderSettings settings = frameSettings(c.scene, prepared->mesh, path);
+    Renderer::Progress progress;
+    if (follow && batch.size() == 1) progress = [&](int done, int tiles) { follow(batch[b], done, tiles); };
+    Frame frame = prepared->renderer->render(camera, settings, stats[b], progress);
+    ImageMetadata meta;
+    meta.sceneJson = sceneToJson(c.scene);
+    writeFrame(path, frame, meta);
   };
-  const double toRender = double(n - skipped);
-  for (size_t i = 0; i < n;) {
-    if (!manifest.entries[i].is_null()) {
-      printJson(i++, true);
-      continue;
-    }
-    if (!prepared) prepared = prepareScene(plan.frames[i].scene);  // on the first frame to render: a finished sweep loads nothing
-    else tables += refreshTable(*prepared, plan.frames[i].scene);
-    // Frames in flight together (--jobs): the next ones to render that share this table.
-    std::vector<size_t> batch{i};
-    for (size_t j = i + 1; j < n && int(batch.size()) < args.jobs && manifest.entries[j].is_null() &&
-                           tableKey(plan.frames[j].scene) == prepared->tableKey;
+  if (batch.size() == 1)
+    renderOne(0);
+  else
+    tbb::parallel_for(size_t(0), batch.size(), renderOne);
+  for (size_t b = 0; b < batch.size(); ++b) {
+    const size_t f = batch[b];
+    const Combination& c = plan.frames[f];
+    OrderedJson values = OrderedJson::object();
+    for (size_t k = 0; k < plan.keys.size(); ++k) values[plan.keys[k]] = valueJson(c.values[k]);
+    const RenderStats& st = stats[b];
+    result.entries.push_back({{"index", f},           {"file", frameName(f, plan.extension)}, {"values", values},
+                              {"scene_hash", c.hash}, {"render_seconds", st.seconds},         {"rays", st.rays},
+                              {"cell_steps", st.cellSteps}, {"iso_hits", st.isoHits},      {"line_pixels", st.pel.lines}});
+    result.stepCapRays += st.stepCapRays;
+  }
+  return result;
+}
+
+// Why a sweep stopped: the exception of rank 0, or the exit code and message of another rank.
+struct Failure {
+  std::exception_ptr local;
+  int code = 0;
+  std::string message;
+};
+
+int exitCodeOf(const std::exception_ptr& e) {
+  try {
+    std::rethrow_exception(e);
+  } catch (const InputError&) {
+    return 2;
+  } catch (...) {
+    return 1;
+  }
+}
+
+std::string messageOf(const std::exception_ptr& e) {
+  try {
+    std::rethrow_exception(e);
+  } catch (const std::bad_alloc&) {
+    return "out of memory";
+  } catch (const std::exception& x) {
+    return x.what();
+  } catch (...) {
+    return "unknown error";
+  }
+}
+
+// Rank 0's view of the frames while they render: it hands out the frames still to render,
+// in frame order, in batches of up to --jobs consecutive frames that share a table, and takes
+// the finished ones back: it rewrites the manifest after each batch, moves the progress bar
+// and prints the --json lines. Under MPI, rank 0's render loop and the thread that serves
+// the other ranks share it, hence the lock.
+class FrameQueue {
+ public:
+  FrameQueue(const SweepArgs& args, const SweepPlan& plan, Manifest& manifest, ProgressBar& bar, size_t skipped)
+      : args_(args), plan_(plan), manifest_(manifest), bar_(bar), toRender_(double(plan.frames.size() - skipped)) {}
+
+  // The next batch; empty when every frame is handed out or the sweep failed.
+  std::vector<size_t> take() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const size_t n = plan_.frames.size();
+    if (failure_) return {};
+    while (next_ < n && !manifest_.entries[next_].is_null()) printJson(next_++, true);
+    if (next_ >= n) return {};
+    std::vector<size_t> batch{next_};
+    for (size_t j = next_ + 1; j < n && int(batch.size()) < args_.jobs && manifest_.entries[j].is_null() &&
+                               plan_.frames[j].tableKey == plan_.frames[next_].tableKey;
          ++j)
       batch.push_back(j);
-    std::vector<RenderStats> stats(batch.size());
-    auto renderOne = [&](size_t b) {
-      const Combination& c = plan.frames[batch[b]];
-      const std::string path = args.outdir + "/" + frameName(batch[b], plan.extension);
-      const Camera camera = sceneCamera(c.scene, prepared->mesh);
-      const RenderSettings settings = frameSettings(c.scene, prepared->mesh, path);
-      const std::string note = "frame " + std::to_string(batch[b] + 1) + "/" + std::to_string(n);
-      Renderer::Progress progress = [&](int done, int tiles) {
-        bar.update((double(rendered) + double(done) / tiles) / toRender, note);
-      };
-      // The bar follows a frame rendered alone; frames in flight together report when done.
-      const bool follow = bar.enabled() && batch.size() == 1;
-      Frame frame = prepared->renderer->render(camera, settings, stats[b], follow ? progress : Renderer::Progress());
-      ImageMetadata meta;
-      meta.sceneJson = sceneToJson(c.scene);
-      writeFrame(path, frame, meta);
-    };
-    if (batch.size() == 1)
-      renderOne(0);
-    else
-      tbb::parallel_for(size_t(0), batch.size(), renderOne);
-    for (size_t b = 0; b < batch.size(); ++b) {
-      const size_t f = batch[b];
-      const Combination& c = plan.frames[f];
-      OrderedJson values = OrderedJson::object();
-      for (size_t k = 0; k < plan.keys.size(); ++k) values[plan.keys[k]] = valueJson(c.values[k]);
-      const RenderStats& st = stats[b];
-      manifest.entries[f] = {{"index", f},           {"file", frameName(f, plan.extension)}, {"values", values},
-                             {"scene_hash", c.hash}, {"render_seconds", st.seconds},         {"rays", st.rays},
-                             {"cell_steps", st.cellSteps}, {"iso_hits", st.isoHits},      {"line_pixels", st.pel.lines}};
-      stepCapRays += st.stepCapRays;
-    }
-    manifest.write(args.outdir);
-    rendered += batch.size();
-    bar.update(double(rendered) / toRender, "frame " + std::to_string(batch.back() + 1) + "/" + std::to_string(n));
-    for (size_t f : batch) printJson(f, false);
-    i = batch.back() + 1;
+    next_ = batch.back() + 1;
+    return batch;
   }
-  bar.clear();
 
+  void finish(const BatchResult& r) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const OrderedJson& e : r.entries) manifest_.entries.at(e.at("index").get<size_t>()) = e;
+    stepCapRays_ += r.stepCapRays;
+    tables_ += r.tables;
+    rendered_ += r.entries.size();
+    manifest_.write(args_.outdir);
+    const size_t last = r.entries.back()["index"].get<size_t>();
+    bar_.update(double(rendered_) / toRender_, "frame " + std::to_string(last + 1) + "/" + std::to_string(plan_.frames.size()));
+    for (const OrderedJson& e : r.entries) printJson(e["index"].get<size_t>(), false);
+  }
+
+  // The bar within a frame rendered alone.
+  void follow(size_t frame, int done, int tiles) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    bar_.update((double(rendered_) + double(done) / tiles) / toRender_,
+                "frame " + std::to_string(frame + 1) + "/" + std::to_string(plan_.frames.size()));
+  }
+
+  // The first failure stops the handing out; later ones are dropped (one line is printed).
+  void fail(Failure f) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!failure_) failure_ = std::move(f);
+  }
+
+  std::optional<Failure> failure() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return failure_;
+  }
+  size_t rendered() const { return rendered_; }
+  size_t tables() const { return tables_; }
+  uint64_t stepCapRays() const { return stepCapRays_; }
+
+ private:
+  void printJson(size_t i, bool skipped) {
+    if (!args_.json) return;
+    OrderedJson line = manifest_.entries[i];
+    line["skipped"] = skipped;
+    bar_.clear();
+    std::printf("%s\n", line.dump().c_str());
+    std::fflush(stdout);
+  }
+
+  const SweepArgs& args_;
+  const SweepPlan& plan_;
+  Manifest& manifest_;
+  ProgressBar& bar_;
+  const double toRender_;
+  mutable std::mutex mutex_;
+  size_t next_ = 0, rendered_ = 0, tables_ = 0;
+  uint64_t stepCapRays_ = 0;
+  std::optional<Failure> failure_;
+};
+
+// Messages between the ranks of a sweep under MPI (JSON text).
+enum Tag : int {
+  kSetup = 1,    // rank 0 -> others: "0" when the sweep can start, else the exit code to leave with
+  kRequest = 2,  // others -> rank 0: the previous batch's results and a request for the next,
+                 // or {"error": message, "code": exit code} after which the rank asks no more
+  kBatch = 3,    // rank 0 -> others: the frames of the next batch; [] for "no more"
+  kFinal = 4,    // rank 0 -> others: the exit code of the sweep, once rank 0 is done
+};
+
+OrderedJson errorJson(const MpiWorld& world, const std::exception_ptr& e) {
+  return {{"error", "rank " + std::to_string(world.rank()) + " on host " + world.host() + ": " + messageOf(e)},
+          {"code", exitCodeOf(e)}};
+}
+
+// Rank 0, under MPI: serves the other ranks' requests from the queue until each was told
+// "no more" or reported an error. It sleeps between polls, so it costs rank 0's renderer
+// almost nothing.
+void serveRanks(const MpiWorld& world, FrameQueue& queue) {
+  int active = world.size() - 1;
+  auto pause = std::chrono::microseconds(20);
+  while (active > 0) {
+    int from = 0;
+    std::string text;
+    if (!world.tryReceive(kRequest, from, text)) {
+      std::this_thread::sleep_for(pause);
+      pause = std::min(pause * 2, std::chrono::microseconds(1000));
+      continue;
+    }
+    pause = std::chrono::microseconds(20);
+    const OrderedJson msg = OrderedJson::parse(text);
+    if (msg.contains("error")) {
+      queue.fail(Failure{nullptr, msg["code"].get<int>(), msg["error"].get<std::string>()});
+      --active;
+      continue;
+    }
+    if (!msg["entries"].empty()) {
+      try {
+        queue.finish(resultFromJson(msg));
+      } catch (...) {
+        queue.fail(Failure{std::current_exception(), 0, ""});
+      }
+    }
+    const std::vector<size_t> batch = queue.take();
+    world.send(from, kBatch, OrderedJson(batch).dump());
+    if (batch.empty()) --active;
+  }
+}
+
+// A rank other than 0: renders what rank 0 hands out; returns the sweep's exit code (rank 0
+// prints the message).
+int runOtherRank(const SweepArgs& args, const MpiWorld& world) {
+  // Planned here too (every rank needs the frames' scenes) while rank 0 plans and locks.
+  SweepPlan plan;
+  std::exception_ptr planError;
+  try {
+    plan = planSweep(args);
+  } catch (...) {
+    planError = std::current_exception();
+  }
+  const int setup = std::stoi(world.receive(0, kSetup));
+  if (setup != 0) return setup;  // rank 0 failed, and says why
+  if (planError) {
+    world.send(0, kRequest, errorJson(world, planError).dump());
+  } else {
+    std::unique_ptr<tbb::global_control> threads;
+    if (args.threads > 0)
+      threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, args.threads);
+    std::unique_ptr<PreparedScene> prepared;
+    OrderedJson request = resultJson(BatchResult());
+    for (;;) {
+      world.send(0, kRequest, request.dump());
+      const std::vector<size_t> batch = OrderedJson::parse(world.receive(0, kBatch)).get<std::vector<size_t>>();
+      if (batch.empty()) break;
+      try {
+        request = resultJson(renderBatch(args, plan, batch, prepared, nullptr));
+      } catch (...) {
+        world.send(0, kRequest, errorJson(world, std::current_exception()).dump());
+        break;
+      }
+    }
+  }
+  return std::stoi(world.receive(0, kFinal));
+}
+
+// Rank 0 (the only one without MPI): plans, locks the folder, reads the earlier manifest,
+// renders with the others, writes the manifest and the contact sheet, and reports.
+void runRankZero(const SweepArgs& args, const MpiWorld& world) {
+  Timer total;
+  auto tellOthers = [&](int tag, int code) {
+    for (int r = 1; r < world.size(); ++r) world.send(r, tag, std::to_string(code));
+  };
+  SweepPlan plan;
+  std::unique_ptr<FolderLock> lock;
+  Manifest manifest;
+  try {
+    plan = planSweep(args);
+    std::error_code ec;
+    fs::create_directories(args.outdir, ec);
+    if (ec || !fs::is_directory(args.outdir))
+      throw InputError(args.outdir + ": cannot create the output folder" + (ec ? ": " + ec.message() : std::string()));
+    // Before anything in the folder is touched: another sweep's temporaries are its own.
+    lock = std::make_unique<FolderLock>(args.outdir, world.host());
+    removeStaleTemporaries(args.outdir);
+    manifest.arguments = argumentsJson(args, plan);
+    manifest.keys = plan.keys;
+    manifest.frameCount = plan.frames.size();
+    manifest.entries.assign(plan.frames.size(), OrderedJson());
+    resumeFrom(args, plan, manifest);
+  } catch (...) {
+    tellOthers(kSetup, exitCodeOf(std::current_exception()));
+    throw;
+  }
+  tellOthers(kSetup, 0);
+
+  const size_t n = plan.frames.size();
+  const size_t skipped = size_t(std::count_if(manifest.entries.begin(), manifest.entries.end(),
+                                              [](const OrderedJson& e) { return !e.is_null(); }));
+  ProgressBar bar("sweep", !args.quiet);
+  FrameQueue queue(args, plan, manifest, bar, skipped);
   std::string sheetNote;
   const std::string sheet = args.outdir + "/contact_sheet.png";
-  if (rendered > 0 || !fs::exists(sheet)) {
-    std::vector<SheetTile> tiles;
-    const std::vector<std::string> names = labelNames(plan.keys);
-    for (size_t i = 0; i < n; ++i) {
-      SheetTile t{args.outdir + "/" + frameName(i, plan.extension), {}};
-      for (size_t k = 0; k < names.size(); ++k) t.label.push_back(names[k] + "=" + plan.frames[i].values[k]);
-      tiles.push_back(std::move(t));
+  try {
+    std::unique_ptr<tbb::global_control> threads;
+    if (args.threads > 0)
+      threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, args.threads);
+    std::thread server;
+    if (world.size() > 1) server = std::thread([&] { serveRanks(world, queue); });
+    std::unique_ptr<PreparedScene> prepared;
+    std::function<void(size_t, int, int)> follow;
+    if (bar.enabled()) follow = [&](size_t frame, int done, int tiles) { queue.follow(frame, done, tiles); };
+    for (;;) {
+      try {
+        const std::vector<size_t> batch = queue.take();
+        if (batch.empty()) break;
+        queue.finish(renderBatch(args, plan, batch, prepared, follow));
+      } catch (...) {
+        queue.fail(Failure{std::current_exception(), 0, ""});
+      }
     }
-    sheetNote = writeContactSheet(sheet, tiles, plan.columns);
-    if (!sheetNote.empty()) std::fprintf(stderr, "photic: warning: %s: %s\n", sheet.c_str(), sheetNote.c_str());
+    if (server.joinable()) server.join();
+    bar.clear();
+    if (!queue.failure() && (queue.rendered() > 0 || !fs::exists(sheet))) {
+      std::vector<SheetTile> tiles;
+      const std::vector<std::string> names = labelNames(plan.keys);
+      for (size_t i = 0; i < n; ++i) {
+        SheetTile t{args.outdir + "/" + frameName(i, plan.extension), {}};
+        for (size_t k = 0; k < names.size(); ++k) t.label.push_back(names[k] + "=" + plan.frames[i].values[k]);
+        tiles.push_back(std::move(t));
+      }
+      sheetNote = writeContactSheet(sheet, tiles, plan.columns);
+    }
+  } catch (...) {
+    queue.fail(Failure{std::current_exception(), 0, ""});
   }
-  if (!args.quiet && !args.json)
-    std::printf("swept %zu frames into %s (%zu rendered, %zu already done; %zu table rebuilds) in %.2f s\n", n,
-                args.outdir.c_str(), rendered, skipped, tables, total.seconds());
-  if (stepCapRays) {
+  const std::optional<Failure> failure = queue.failure();
+  const int code = !failure ? (queue.stepCapRays() ? 1 : 0) : failure->local ? exitCodeOf(failure->local) : failure->code;
+  tellOthers(kFinal, code);
+  if (failure) {
+    if (failure->local) std::rethrow_exception(failure->local);
+    if (failure->code == 2) throw InputError(failure->message);
+    throw Error(failure->message);
+  }
+  if (!sheetNote.empty()) std::fprintf(stderr, "photic: warning: %s: %s\n", sheet.c_str(), sheetNote.c_str());
+  if (!args.quiet && !args.json) {
+    const std::string ranks = world.size() > 1 ? " on " + std::to_string(world.size()) + " ranks" : "";
+    std::printf("swept %zu frames into %s (%zu rendered%s, %zu already done; %zu table rebuilds) in %.2f s\n", n,
+                args.outdir.c_str(), queue.rendered(), ranks.c_str(), skipped, queue.tables(), total.seconds());
+  }
+  if (queue.stepCapRays()) {
     std::fprintf(stderr, "photic: internal error: %llu rays hit the step cap in the sweep (replay a frame with photic render --pixel)\n",
-                 (unsigned long long)stepCapRays);
+                 (unsigned long long)queue.stepCapRays());
     setExitCode(1);
   }
+}
+
+// Every rank returns here; rank 0 throws the sweep's error, the others return its exit code.
+int runSweep(const SweepArgs& args) {
+  MpiWorld world;
+  if (world.rank() != 0) return runOtherRank(args, world);
+  runRankZero(args, world);
+  return 0;
 }
 
 }  // namespace
@@ -496,7 +749,10 @@ void addSweepCommand(CLI::App& app) {
   cmd->add_flag("-q,--quiet", args->quiet, "Print nothing on success, no progress bar");
   cmd->add_flag("--json", args->json, "Print one JSON line per frame (its manifest entry)");
   cmd->add_flag("--force", args->force, "Redo every frame, even with another sweep's results in the folder");
-  cmd->callback([args] { runSweep(*args); });
+  cmd->callback([args] {
+    // A rank other than 0 leaves quietly with the sweep's exit code: rank 0 says why.
+    if (const int code = runSweep(*args)) std::exit(code);
+  });
 }
 
 }  // namespace photic::cli

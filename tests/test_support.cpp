@@ -94,10 +94,12 @@ int expectCorpusErrors(const std::string& prefix, const std::function<void(const
   return checked;
 }
 
-RunResult runPhotic(const std::string& args) {
+RunResult runPhotic(const std::string& args) { return runCommand(photicBinary() + " " + args); }
+
+RunResult runCommand(const std::string& commandLine) {
   static int counter = 0;
   std::string base = tempDir("run") + "/" + std::to_string(++counter);
-  std::string cmd = photicBinary() + " " + args + " >" + base + ".out 2>" + base + ".err </dev/null";
+  std::string cmd = commandLine + " >" + base + ".out 2>" + base + ".err </dev/null";
   int status = std::system(cmd.c_str());
   RunResult r;
   r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

@@ -38,6 +38,8 @@ struct RunResult {
 };
 // Runs the photic binary with the given arguments (shell-quoted here).
 RunResult runPhotic(const std::string& args);
+// Runs a shell command line (e.g. mpirun ... photic ...), stdin from /dev/null.
+RunResult runCommand(const std::string& commandLine);
 
 }  // namespace photic::test
 

@@ -62,6 +62,58 @@ std::map<std::string, std::string> frameBytes(const std::string& outdir) {
   return files;
 }
 
+// Starts a program (argv[0]) without waiting for it; extraEnv: NAME=VALUE added to the environment.
+pid_t spawn(std::vector<std::string> argv, std::vector<std::string> extraEnv = {}) {
+  std::vector<char*> cargv, cenv;
+  for (std::string& a : argv) cargv.push_back(a.data());
+  cargv.push_back(nullptr);
+  for (char** e = environ; *e; ++e) cenv.push_back(*e);
+  for (std::string& e : extraEnv) cenv.push_back(e.data());
+  cenv.push_back(nullptr);
+  pid_t pid = 0;
+  EXPECT_EQ(posix_spawn(&pid, cargv[0], nullptr, nullptr, cargv.data(), cenv.data()), 0) << argv[0];
+  return pid;
+}
+
+int waitExit(pid_t pid) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return status;
+}
+
+// Waits until the sweep in outdir has finished some frames but not all (up to 10 s); false
+// if it finished first.
+bool waitMidway(const std::string& outdir, size_t frames) {
+  for (int i = 0; i < 20000; ++i) {
+    if (fs::exists(outdir + "/manifest.json")) {
+      try {
+        const size_t done = manifest(outdir)["frames"].size();
+        if (done >= frames) return false;
+        if (done >= 1) return true;
+      } catch (const std::exception&) {
+        ADD_FAILURE() << "a manifest that does not parse";
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::microseconds(500));
+  }
+  return false;
+}
+
+// Every file in the folder (names starting with a dot too) and its bytes.
+std::map<std::string, std::string> folderBytes(const std::string& outdir) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : fs::directory_iterator(outdir)) files[e.path().filename().string()] = readFileBytes(e.path().string());
+  return files;
+}
+
+const std::string kLockFile = ".photic-sweep.lock";
+
+// The 16 frames of the kill and lock tests: long enough (about 1.5 s) to be caught midway.
+std::vector<std::string> slowSweep(const std::string& scene, const std::string& out) {
+  return {test::photicBinary(), "sweep", scene, "--vary", "isosurfaces.0.pel.alpha=1,2,4,8", "--vary", "camera.azimuth=0:60:20",
+          "--size", "96x96", "--threads", "1", "-q", "-o", out};
+}
+
 bool anyTemporary(const std::string& outdir) {
   for (const auto& e : fs::directory_iterator(outdir))
     if (e.path().filename().string()[0] == '.') return true;
@@ -202,57 +254,59 @@ TEST(SweepCli, ResumeSkipsFinishedFramesAndForceRedoes) {
 
 TEST(SweepCli, KilledSweepRestartedEqualsUninterruptedRun) {
   const std::string dir = test::tempDir("sweep_kill"), scene = writeScene(dir);
-  const std::vector<std::string> flags = {"sweep", scene, "--vary", "isosurfaces.0.pel.alpha=1,2,4,8",
-                                          "--vary", "camera.azimuth=0:60:20", "--size", "96x96", "--threads", "1", "-q"};
-  auto spawn = [&](const std::string& out) {
-    std::vector<std::string> argv = flags;
-    argv.insert(argv.begin(), test::photicBinary());
-    argv.push_back("-o");
-    argv.push_back(out);
-    std::vector<char*> cargv;
-    for (std::string& a : argv) cargv.push_back(a.data());
-    cargv.push_back(nullptr);
-    pid_t pid = 0;
-    EXPECT_EQ(posix_spawn(&pid, cargv[0], nullptr, nullptr, cargv.data(), environ), 0);
-    return pid;
-  };
-  auto waitExit = [](pid_t pid) {
-    int status = 0;
-    waitpid(pid, &status, 0);
-    return status;
-  };
   const std::string reference = dir + "/reference", killed = dir + "/killed";
-  ASSERT_EQ(waitExit(spawn(reference)), 0);
+  ASSERT_EQ(waitExit(spawn(slowSweep(scene, reference))), 0);
 
   // Kill it once the manifest lists a frame and before it lists all: in the middle of a frame.
-  pid_t pid = spawn(killed);
-  bool midway = false;
-  for (int i = 0; i < 20000; ++i) {
-    if (fs::exists(killed + "/manifest.json")) {
-      try {
-        const size_t done = manifest(killed)["frames"].size();
-        if (done >= 1 && done < 16) {
-          kill(pid, SIGKILL);
-          midway = true;
-          break;
-        }
-      } catch (const std::exception&) {
-        ADD_FAILURE() << "a manifest that does not parse";
-      }
-    }
-    std::this_thread::sleep_for(std::chrono::microseconds(500));
-  }
+  pid_t pid = spawn(slowSweep(scene, killed));
+  const bool midway = waitMidway(killed, 16);
+  kill(pid, SIGKILL);
   const int status = waitExit(pid);
   ASSERT_TRUE(midway) << "the sweep finished before it could be killed";
   ASSERT_TRUE(WIFSIGNALED(status));
   const size_t doneWhenKilled = manifest(killed)["frames"].size();
   EXPECT_LT(doneWhenKilled, 16u);
+  // The killed sweep's lock file stays behind; the kernel has dropped its flock.
+  EXPECT_TRUE(fs::exists(killed + "/" + kLockFile));
 
-  ASSERT_EQ(waitExit(spawn(killed)), 0);
+  ASSERT_EQ(waitExit(spawn(slowSweep(scene, killed))), 0);
   EXPECT_EQ(withoutTimes(killed), withoutTimes(reference));
   EXPECT_EQ(frameBytes(killed), frameBytes(reference));
   EXPECT_EQ(frameBytes(killed).size(), 16u);
-  EXPECT_FALSE(anyTemporary(killed));
+  EXPECT_FALSE(anyTemporary(killed));  // the lock file too is gone
+}
+
+TEST(SweepCli, SecondSweepOnABusyFolderIsRefusedAndWritesNothing) {
+  const std::string dir = test::tempDir("sweep_lock"), scene = writeScene(dir);
+  const std::string reference = dir + "/reference", busy = dir + "/busy";
+  ASSERT_EQ(waitExit(spawn(slowSweep(scene, reference))), 0);
+
+  // The first sweep is stopped midway (SIGSTOP) while it holds the folder's lock.
+  const pid_t pid = spawn(slowSweep(scene, busy));
+  const bool midway = waitMidway(busy, 16);
+  kill(pid, SIGSTOP);
+  if (midway) {
+    const auto before = folderBytes(busy);
+    EXPECT_NE(before.at(kLockFile).find("pid " + std::to_string(pid) + " on host "), std::string::npos) << before.at(kLockFile);
+    // The same command, and one that would delete and redo frames (--force, other arguments).
+    std::string same;
+    for (size_t i = 1; i < slowSweep(scene, busy).size(); ++i) same += slowSweep(scene, busy)[i] + " ";
+    for (const std::string& flags : {same, "sweep -q " + scene + " --vary isosurfaces.0.pel.alpha=2 --force -o " + busy}) {
+      auto r = test::runPhotic(flags);
+      EXPECT_EQ(r.exitCode, 2) << flags;
+      EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+      EXPECT_NE(r.err.find(busy + ": another photic sweep is writing this folder (pid " + std::to_string(pid) + " on host "),
+                std::string::npos)
+          << r.err;
+    }
+    EXPECT_EQ(folderBytes(busy), before);  // nothing written, nothing removed
+  }
+  kill(pid, SIGCONT);
+  ASSERT_TRUE(midway) << "the sweep finished before it could be stopped";
+  ASSERT_EQ(waitExit(pid), 0);
+  EXPECT_EQ(withoutTimes(busy), withoutTimes(reference));
+  EXPECT_EQ(frameBytes(busy), frameBytes(reference));
+  EXPECT_FALSE(anyTemporary(busy));
 }
 
 TEST(SweepCli, FramesEqualRenderOfTheSameParameters) {
