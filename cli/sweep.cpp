@@ -1,5 +1,7 @@
 // photic sweep scene.json --vary KEY=VALUES ... -o outdir: many frames of one scene, the mesh
 // prepared once, with a manifest, a contact sheet, and restarts that redo only what is missing.
+// Under mpirun the ranks share the frames: rank 0 hands them out in batches and alone writes
+// the manifest and the contact sheet (runRankZero, runOtherRank; MPI itself is in sweep_mpi.cpp).
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
@@ -581,14 +583,13 @@ void serveRanks(const MpiWorld& world, FrameQueue& queue) {
       --active;
       continue;
     }
-    if (!msg["entries"].empty()) {
-      try {
-        queue.finish(resultFromJson(msg));
-      } catch (...) {
-        queue.fail(Failure{std::current_exception(), 0, ""});
-      }
+    std::vector<size_t> batch;  // none once the sweep failed
+    try {
+      if (!msg["entries"].empty()) queue.finish(resultFromJson(msg));
+      batch = queue.take();
+    } catch (...) {
+      queue.fail(Failure{std::current_exception(), 0, ""});
     }
-    const std::vector<size_t> batch = queue.take();
     world.send(from, kBatch, OrderedJson(batch).dump());
     if (batch.empty()) --active;
   }
@@ -749,6 +750,8 @@ void addSweepCommand(CLI::App& app) {
   cmd->add_flag("-q,--quiet", args->quiet, "Print nothing on success, no progress bar");
   cmd->add_flag("--json", args->json, "Print one JSON line per frame (its manifest entry)");
   cmd->add_flag("--force", args->force, "Redo every frame, even with another sweep's results in the folder");
+  cmd->footer("Under mpirun -np N the ranks share the frames; rank 0 writes the manifest and the contact sheet.\n"
+              "One sweep at a time per folder (a lock); see the README, \"Sweeps\".");
   cmd->callback([args] {
     // A rank other than 0 leaves quietly with the sweep's exit code: rank 0 says why.
     if (const int code = runSweep(*args)) std::exit(code);
