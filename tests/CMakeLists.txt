@@ -11,3 +11,8 @@ target_compile_definitions(photic_tests PRIVATE
   PHOTIC_BINARY="$<TARGET_FILE:photic>")
 add_dependencies(photic_tests photic)
 gtest_discover_tests(photic_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+# The MPI sweep tests (SweepMpi.* in tests/cli/sweep_cli_test.cpp) need photic built with MPI,
+# and mpirun; they are compiled only then.
+if(PHOTIC_MPI AND MPIEXEC_EXECUTABLE)
+  target_compile_definitions(photic_tests PRIVATE PHOTIC_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()

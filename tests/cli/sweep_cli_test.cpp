@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -329,6 +330,121 @@ TEST(SweepCli, FramesEqualRenderOfTheSameParameters) {
     EXPECT_EQ(a.sceneJson, b.sceneJson);
   }
 }
+
+#ifdef PHOTIC_MPIEXEC
+// 2 ranks on this 2-core machine. OpenMPI refuses to run as root (CI containers) without
+// these two variables; --oversubscribe lets 2 ranks start where fewer cores are free.
+const std::vector<std::string> kMpiEnv = {"OMPI_ALLOW_RUN_AS_ROOT=1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1"};
+const std::vector<std::string> kMpiRun = {PHOTIC_MPIEXEC, "--oversubscribe", "-np", "2"};
+
+test::RunResult mpiSweep(const std::string& flags) {
+  std::string cmd;
+  for (const std::string& s : kMpiEnv) cmd += s + " ";
+  for (const std::string& s : kMpiRun) cmd += s + " ";
+  return test::runCommand(cmd + test::photicBinary() + " sweep " + flags);
+}
+
+size_t linesStartingWith(const std::string& text, const std::string& prefix) {
+  std::istringstream in(text);
+  size_t count = 0;
+  for (std::string line; std::getline(in, line);) count += line.rfind(prefix, 0) == 0;
+  return count;
+}
+
+// Three axes, the last one the transfer function: ranks rebuild tables in their own order.
+const std::string kThreeAxes = kAlphaBeta + " --vary transfer_function.colormap=viridis,magma";
+
+TEST(SweepMpi, TwoRanksGiveTheSameFramesManifestAndSheetAsOneProcess) {
+  const std::string dir = test::tempDir("sweep_mpi"), scene = writeScene(dir);
+  const std::string single = dir + "/single", two = dir + "/two";
+  ASSERT_EQ(test::runPhotic("sweep -q " + scene + kThreeAxes + " -o " + single).exitCode, 0);
+  auto r = mpiSweep(scene + kThreeAxes + " -o " + two + " --json");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  // One JSON line per frame, from rank 0 alone, in the order the frames finished.
+  std::istringstream lines(r.out);
+  std::set<size_t> indices;
+  for (std::string line; std::getline(lines, line);) {
+    const Json j = Json::parse(line);
+    EXPECT_FALSE(j["skipped"].get<bool>());
+    EXPECT_TRUE(indices.insert(j["index"].get<size_t>()).second) << line;
+  }
+  EXPECT_EQ(indices.size(), 12u);
+  EXPECT_EQ(frameBytes(two).size(), 12u);
+  EXPECT_EQ(frameBytes(two), frameBytes(single));
+  EXPECT_EQ(readFileBytes(two + "/contact_sheet.png"), readFileBytes(single + "/contact_sheet.png"));
+  EXPECT_EQ(withoutTimes(two), withoutTimes(single));
+  EXPECT_FALSE(anyTemporary(two));
+}
+
+TEST(SweepMpi, KilledRunRestartedUnderMpiEqualsOneProcess) {
+  const std::string dir = test::tempDir("sweep_mpi_kill"), scene = writeScene(dir);
+  const std::string reference = dir + "/reference", killed = dir + "/killed";
+  ASSERT_EQ(waitExit(spawn(slowSweep(scene, reference))), 0);
+
+  std::vector<std::string> argv = kMpiRun;
+  for (const std::string& a : slowSweep(scene, killed)) argv.push_back(a);
+  const pid_t mpirun = spawn(argv, kMpiEnv);
+  const bool midway = waitMidway(killed, 16);
+  // As a batch system ends a job: every process of it. The ranks are mpirun's children.
+  std::vector<pid_t> ranks;
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string name = e.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream in(e.path() / "stat");
+    std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const size_t paren = stat.rfind(')');
+    if (paren == std::string::npos) continue;
+    std::istringstream fields(stat.substr(paren + 1));
+    std::string state;
+    pid_t parent = 0;
+    if (fields >> state >> parent && parent == mpirun) ranks.push_back(pid_t(std::stol(name)));
+  }
+  for (pid_t p : ranks) kill(p, SIGKILL);
+  kill(mpirun, SIGKILL);
+  waitExit(mpirun);
+  ASSERT_TRUE(midway) << "the sweep finished before it could be killed";
+  EXPECT_EQ(ranks.size(), 2u);
+  for (pid_t p : ranks)  // gone, or a zombie that writes nothing
+    for (int i = 0; i < 2000 && kill(p, 0) == 0; ++i) {
+      std::ifstream in("/proc/" + std::to_string(p) + "/stat");
+      std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      if (stat.find(") Z") != std::string::npos) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+  EXPECT_LT(manifest(killed)["frames"].size(), 16u);
+
+  std::string flags;  // the same sweep, but not -q
+  for (size_t i = 2; i < slowSweep(scene, killed).size(); ++i)
+    if (slowSweep(scene, killed)[i] != "-q") flags += slowSweep(scene, killed)[i] + " ";
+  auto r = mpiSweep(flags);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  // One summary line, from rank 0.
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
+  EXPECT_NE(r.out.find("swept 16 frames into " + killed), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(" rendered on 2 ranks, "), std::string::npos) << r.out;
+  EXPECT_EQ(withoutTimes(killed), withoutTimes(reference));
+  EXPECT_EQ(frameBytes(killed), frameBytes(reference));
+  EXPECT_FALSE(anyTemporary(killed));
+}
+
+TEST(SweepMpi, AnErrorOnOneRankEndsAllRanksWithOneLine) {
+  const std::string dir = test::tempDir("sweep_mpi_error"), scene = writeScene(dir);
+  // Bad input: every rank finds it; rank 0 says it, nothing is created.
+  auto r = mpiSweep(scene + " --vary isosurfaces.0.pel.alpah=1,4 -o " + dir + "/bad");
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_EQ(linesStartingWith(r.err, "photic:"), 1u) << r.err;
+  EXPECT_NE(r.err.find("did you mean 'alpha'"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir + "/bad"));
+  // A frame that cannot be written (a folder has its name), on whichever rank renders it.
+  const std::string out = dir + "/frame_fails";
+  fs::create_directories(out + "/frame_0003.png");
+  r = mpiSweep(scene + " --vary isosurfaces.0.pel.alpha=1,2,3,4,5,6 -o " + out);
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_EQ(linesStartingWith(r.err, "photic:"), 1u) << r.err;
+  EXPECT_NE(r.err.find(out + "/frame_0003.png: "), std::string::npos) << r.err;
+  EXPECT_FALSE(manifest(out)["complete"].get<bool>());
+}
+#endif
 
 }  // namespace
 }  // namespace photic
