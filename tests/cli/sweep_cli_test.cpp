@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -60,6 +61,58 @@ std::map<std::string, std::string> frameBytes(const std::string& outdir) {
   for (const auto& e : fs::directory_iterator(outdir))
     if (e.path().filename().string().rfind("frame_", 0) == 0) files[e.path().filename().string()] = readFileBytes(e.path().string());
   return files;
+}
+
+// Starts a program (argv[0]) without waiting for it; extraEnv: NAME=VALUE added to the environment.
+pid_t spawn(std::vector<std::string> argv, std::vector<std::string> extraEnv = {}) {
+  std::vector<char*> cargv, cenv;
+  for (std::string& a : argv) cargv.push_back(a.data());
+  cargv.push_back(nullptr);
+  for (char** e = environ; *e; ++e) cenv.push_back(*e);
+  for (std::string& e : extraEnv) cenv.push_back(e.data());
+  cenv.push_back(nullptr);
+  pid_t pid = 0;
+  EXPECT_EQ(posix_spawn(&pid, cargv[0], nullptr, nullptr, cargv.data(), cenv.data()), 0) << argv[0];
+  return pid;
+}
+
+int waitExit(pid_t pid) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return status;
+}
+
+// Waits until the sweep in outdir has finished some frames but not all (up to 10 s); false
+// if it finished first.
+bool waitMidway(const std::string& outdir, size_t frames) {
+  for (int i = 0; i < 20000; ++i) {
+    if (fs::exists(outdir + "/manifest.json")) {
+      try {
+        const size_t done = manifest(outdir)["frames"].size();
+        if (done >= frames) return false;
+        if (done >= 1) return true;
+      } catch (const std::exception&) {
+        ADD_FAILURE() << "a manifest that does not parse";
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::microseconds(500));
+  }
+  return false;
+}
+
+// Every file in the folder (names starting with a dot too) and its bytes.
+std::map<std::string, std::string> folderBytes(const std::string& outdir) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : fs::directory_iterator(outdir)) files[e.path().filename().string()] = readFileBytes(e.path().string());
+  return files;
+}
+
+const std::string kLockFile = ".photic-sweep.lock";
+
+// The 16 frames of the kill and lock tests: long enough (about 1.5 s) to be caught midway.
+std::vector<std::string> slowSweep(const std::string& scene, const std::string& out) {
+  return {test::photicBinary(), "sweep", scene, "--vary", "isosurfaces.0.pel.alpha=1,2,4,8", "--vary", "camera.azimuth=0:60:20",
+          "--size", "96x96", "--threads", "1", "-q", "-o", out};
 }
 
 bool anyTemporary(const std::string& outdir) {
@@ -202,57 +255,59 @@ TEST(SweepCli, ResumeSkipsFinishedFramesAndForceRedoes) {
 
 TEST(SweepCli, KilledSweepRestartedEqualsUninterruptedRun) {
   const std::string dir = test::tempDir("sweep_kill"), scene = writeScene(dir);
-  const std::vector<std::string> flags = {"sweep", scene, "--vary", "isosurfaces.0.pel.alpha=1,2,4,8",
-                                          "--vary", "camera.azimuth=0:60:20", "--size", "96x96", "--threads", "1", "-q"};
-  auto spawn = [&](const std::string& out) {
-    std::vector<std::string> argv = flags;
-    argv.insert(argv.begin(), test::photicBinary());
-    argv.push_back("-o");
-    argv.push_back(out);
-    std::vector<char*> cargv;
-    for (std::string& a : argv) cargv.push_back(a.data());
-    cargv.push_back(nullptr);
-    pid_t pid = 0;
-    EXPECT_EQ(posix_spawn(&pid, cargv[0], nullptr, nullptr, cargv.data(), environ), 0);
-    return pid;
-  };
-  auto waitExit = [](pid_t pid) {
-    int status = 0;
-    waitpid(pid, &status, 0);
-    return status;
-  };
   const std::string reference = dir + "/reference", killed = dir + "/killed";
-  ASSERT_EQ(waitExit(spawn(reference)), 0);
+  ASSERT_EQ(waitExit(spawn(slowSweep(scene, reference))), 0);
 
   // Kill it once the manifest lists a frame and before it lists all: in the middle of a frame.
-  pid_t pid = spawn(killed);
-  bool midway = false;
-  for (int i = 0; i < 20000; ++i) {
-    if (fs::exists(killed + "/manifest.json")) {
-      try {
-        const size_t done = manifest(killed)["frames"].size();
-        if (done >= 1 && done < 16) {
-          kill(pid, SIGKILL);
-          midway = true;
-          break;
-        }
-      } catch (const std::exception&) {
-        ADD_FAILURE() << "a manifest that does not parse";
-      }
-    }
-    std::this_thread::sleep_for(std::chrono::microseconds(500));
-  }
+  pid_t pid = spawn(slowSweep(scene, killed));
+  const bool midway = waitMidway(killed, 16);
+  kill(pid, SIGKILL);
   const int status = waitExit(pid);
   ASSERT_TRUE(midway) << "the sweep finished before it could be killed";
   ASSERT_TRUE(WIFSIGNALED(status));
   const size_t doneWhenKilled = manifest(killed)["frames"].size();
   EXPECT_LT(doneWhenKilled, 16u);
+  // The killed sweep's lock file stays behind; the kernel has dropped its flock.
+  EXPECT_TRUE(fs::exists(killed + "/" + kLockFile));
 
-  ASSERT_EQ(waitExit(spawn(killed)), 0);
+  ASSERT_EQ(waitExit(spawn(slowSweep(scene, killed))), 0);
   EXPECT_EQ(withoutTimes(killed), withoutTimes(reference));
   EXPECT_EQ(frameBytes(killed), frameBytes(reference));
   EXPECT_EQ(frameBytes(killed).size(), 16u);
-  EXPECT_FALSE(anyTemporary(killed));
+  EXPECT_FALSE(anyTemporary(killed));  // the lock file too is gone
+}
+
+TEST(SweepCli, SecondSweepOnABusyFolderIsRefusedAndWritesNothing) {
+  const std::string dir = test::tempDir("sweep_lock"), scene = writeScene(dir);
+  const std::string reference = dir + "/reference", busy = dir + "/busy";
+  ASSERT_EQ(waitExit(spawn(slowSweep(scene, reference))), 0);
+
+  // The first sweep is stopped midway (SIGSTOP) while it holds the folder's lock.
+  const pid_t pid = spawn(slowSweep(scene, busy));
+  const bool midway = waitMidway(busy, 16);
+  kill(pid, SIGSTOP);
+  if (midway) {
+    const auto before = folderBytes(busy);
+    EXPECT_NE(before.at(kLockFile).find("pid " + std::to_string(pid) + " on host "), std::string::npos) << before.at(kLockFile);
+    // The same command, and one that would delete and redo frames (--force, other arguments).
+    std::string same;
+    for (size_t i = 1; i < slowSweep(scene, busy).size(); ++i) same += slowSweep(scene, busy)[i] + " ";
+    for (const std::string& flags : {same, "sweep -q " + scene + " --vary isosurfaces.0.pel.alpha=2 --force -o " + busy}) {
+      auto r = test::runPhotic(flags);
+      EXPECT_EQ(r.exitCode, 2) << flags;
+      EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+      EXPECT_NE(r.err.find(busy + ": another photic sweep is writing this folder (pid " + std::to_string(pid) + " on host "),
+                std::string::npos)
+          << r.err;
+    }
+    EXPECT_EQ(folderBytes(busy), before);  // nothing written, nothing removed
+  }
+  kill(pid, SIGCONT);
+  ASSERT_TRUE(midway) << "the sweep finished before it could be stopped";
+  ASSERT_EQ(waitExit(pid), 0);
+  EXPECT_EQ(withoutTimes(busy), withoutTimes(reference));
+  EXPECT_EQ(frameBytes(busy), frameBytes(reference));
+  EXPECT_FALSE(anyTemporary(busy));
 }
 
 TEST(SweepCli, FramesEqualRenderOfTheSameParameters) {
@@ -275,6 +330,121 @@ TEST(SweepCli, FramesEqualRenderOfTheSameParameters) {
     EXPECT_EQ(a.sceneJson, b.sceneJson);
   }
 }
+
+#ifdef PHOTIC_MPIEXEC
+// 2 ranks on this 2-core machine. OpenMPI refuses to run as root (CI containers) without
+// these two variables; --oversubscribe lets 2 ranks start where fewer cores are free.
+const std::vector<std::string> kMpiEnv = {"OMPI_ALLOW_RUN_AS_ROOT=1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1"};
+const std::vector<std::string> kMpiRun = {PHOTIC_MPIEXEC, "--oversubscribe", "-np", "2"};
+
+test::RunResult mpiSweep(const std::string& flags) {
+  std::string cmd;
+  for (const std::string& s : kMpiEnv) cmd += s + " ";
+  for (const std::string& s : kMpiRun) cmd += s + " ";
+  return test::runCommand(cmd + test::photicBinary() + " sweep " + flags);
+}
+
+size_t linesStartingWith(const std::string& text, const std::string& prefix) {
+  std::istringstream in(text);
+  size_t count = 0;
+  for (std::string line; std::getline(in, line);) count += line.rfind(prefix, 0) == 0;
+  return count;
+}
+
+// Three axes, the last one the transfer function: ranks rebuild tables in their own order.
+const std::string kThreeAxes = kAlphaBeta + " --vary transfer_function.colormap=viridis,magma";
+
+TEST(SweepMpi, TwoRanksGiveTheSameFramesManifestAndSheetAsOneProcess) {
+  const std::string dir = test::tempDir("sweep_mpi"), scene = writeScene(dir);
+  const std::string single = dir + "/single", two = dir + "/two";
+  ASSERT_EQ(test::runPhotic("sweep -q " + scene + kThreeAxes + " -o " + single).exitCode, 0);
+  auto r = mpiSweep(scene + kThreeAxes + " -o " + two + " --json");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  // One JSON line per frame, from rank 0 alone, in the order the frames finished.
+  std::istringstream lines(r.out);
+  std::set<size_t> indices;
+  for (std::string line; std::getline(lines, line);) {
+    const Json j = Json::parse(line);
+    EXPECT_FALSE(j["skipped"].get<bool>());
+    EXPECT_TRUE(indices.insert(j["index"].get<size_t>()).second) << line;
+  }
+  EXPECT_EQ(indices.size(), 12u);
+  EXPECT_EQ(frameBytes(two).size(), 12u);
+  EXPECT_EQ(frameBytes(two), frameBytes(single));
+  EXPECT_EQ(readFileBytes(two + "/contact_sheet.png"), readFileBytes(single + "/contact_sheet.png"));
+  EXPECT_EQ(withoutTimes(two), withoutTimes(single));
+  EXPECT_FALSE(anyTemporary(two));
+}
+
+TEST(SweepMpi, KilledRunRestartedUnderMpiEqualsOneProcess) {
+  const std::string dir = test::tempDir("sweep_mpi_kill"), scene = writeScene(dir);
+  const std::string reference = dir + "/reference", killed = dir + "/killed";
+  ASSERT_EQ(waitExit(spawn(slowSweep(scene, reference))), 0);
+
+  std::vector<std::string> argv = kMpiRun;
+  for (const std::string& a : slowSweep(scene, killed)) argv.push_back(a);
+  const pid_t mpirun = spawn(argv, kMpiEnv);
+  const bool midway = waitMidway(killed, 16);
+  // As a batch system ends a job: every process of it. The ranks are mpirun's children.
+  std::vector<pid_t> ranks;
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string name = e.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream in(e.path() / "stat");
+    std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const size_t paren = stat.rfind(')');
+    if (paren == std::string::npos) continue;
+    std::istringstream fields(stat.substr(paren + 1));
+    std::string state;
+    pid_t parent = 0;
+    if (fields >> state >> parent && parent == mpirun) ranks.push_back(pid_t(std::stol(name)));
+  }
+  for (pid_t p : ranks) kill(p, SIGKILL);
+  kill(mpirun, SIGKILL);
+  waitExit(mpirun);
+  ASSERT_TRUE(midway) << "the sweep finished before it could be killed";
+  EXPECT_EQ(ranks.size(), 2u);
+  for (pid_t p : ranks)  // gone, or a zombie that writes nothing
+    for (int i = 0; i < 2000 && kill(p, 0) == 0; ++i) {
+      std::ifstream in("/proc/" + std::to_string(p) + "/stat");
+      std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      if (stat.find(") Z") != std::string::npos) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+  EXPECT_LT(manifest(killed)["frames"].size(), 16u);
+
+  std::string flags;  // the same sweep, but not -q
+  for (size_t i = 2; i < slowSweep(scene, killed).size(); ++i)
+    if (slowSweep(scene, killed)[i] != "-q") flags += slowSweep(scene, killed)[i] + " ";
+  auto r = mpiSweep(flags);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  // One summary line, from rank 0.
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
+  EXPECT_NE(r.out.find("swept 16 frames into " + killed), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(" rendered on 2 ranks, "), std::string::npos) << r.out;
+  EXPECT_EQ(withoutTimes(killed), withoutTimes(reference));
+  EXPECT_EQ(frameBytes(killed), frameBytes(reference));
+  EXPECT_FALSE(anyTemporary(killed));
+}
+
+TEST(SweepMpi, AnErrorOnOneRankEndsAllRanksWithOneLine) {
+  const std::string dir = test::tempDir("sweep_mpi_error"), scene = writeScene(dir);
+  // Bad input: every rank finds it; rank 0 says it, nothing is created.
+  auto r = mpiSweep(scene + " --vary isosurfaces.0.pel.alpah=1,4 -o " + dir + "/bad");
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_EQ(linesStartingWith(r.err, "photic:"), 1u) << r.err;
+  EXPECT_NE(r.err.find("did you mean 'alpha'"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir + "/bad"));
+  // A frame that cannot be written (a folder has its name), on whichever rank renders it.
+  const std::string out = dir + "/frame_fails";
+  fs::create_directories(out + "/frame_0003.png");
+  r = mpiSweep(scene + " --vary isosurfaces.0.pel.alpha=1,2,3,4,5,6 -o " + out);
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_EQ(linesStartingWith(r.err, "photic:"), 1u) << r.err;
+  EXPECT_NE(r.err.find(out + "/frame_0003.png: "), std::string::npos) << r.err;
+  EXPECT_FALSE(manifest(out)["complete"].get<bool>());
+}
+#endif
 
 }  // namespace
 }  // namespace photic
