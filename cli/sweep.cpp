@@ -39,10 +39,10 @@ namespace {
 namespace fs = std::filesystem;
 using OrderedJson = nlohmann::ordered_json;
 
-struct SweepArgs {
-  std::string scene, outdir, table, size, format;
-  std::vector<std::string> varies, sets;
-  int threads = 0, jobs = 2;  // 2 frames at once: measured faster than 1 on 2 cores (README)
+struct SweepArgs : SceneArgs {
+  std::string outdir, table, format;
+  std::vector<std::string> varies;
+  int jobs = 2;  // 2 frames at once: measured faster than 1 on 2 cores (README)
   bool quiet = false, json = false, force = false;
 };
 
@@ -218,8 +218,7 @@ SweepPlan planSweep(const SweepArgs& args) {
   plan.columns = args.varies.empty() ? std::max(1, int(std::ceil(std::sqrt(double(axes[0].rows.size())))))
                                      : int(axes.back().rows.size());
 
-  std::vector<std::string> baseOverrides = args.sets;
-  appendSizeOverrides(args.size, baseOverrides);
+  std::vector<std::string> baseOverrides = args.overrides();
   const std::string text = readFileBytes(args.scene);
   size_t count = 1;
   for (const Axis& a : axes) count *= a.rows.size();
@@ -611,9 +610,7 @@ int runOtherRank(const SweepArgs& args, const MpiWorld& world) {
   if (planError) {
     world.send(0, kRequest, errorJson(world, planError).dump());
   } else {
-    std::unique_ptr<tbb::global_control> threads;
-    if (args.threads > 0)
-      threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, args.threads);
+    std::unique_ptr<tbb::global_control> threads = args.limitThreads();
     std::unique_ptr<PreparedScene> prepared;
     OrderedJson request = resultJson(BatchResult());
     for (;;) {
@@ -669,9 +666,7 @@ void runRankZero(const SweepArgs& args, const MpiWorld& world) {
   std::string sheetNote;
   const std::string sheet = args.outdir + "/contact_sheet.png";
   try {
-    std::unique_ptr<tbb::global_control> threads;
-    if (args.threads > 0)
-      threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, args.threads);
+    std::unique_ptr<tbb::global_control> threads = args.limitThreads();
     std::thread server;
     if (world.size() > 1) server = std::thread([&] { serveRanks(world, queue); });
     std::unique_ptr<PreparedScene> prepared;
@@ -735,16 +730,13 @@ int runSweep(const SweepArgs& args) {
 void addSweepCommand(CLI::App& app) {
   auto args = std::make_shared<SweepArgs>();
   CLI::App* cmd = app.add_subcommand("sweep", "Render a scene for many values of some keys, with a manifest and a contact sheet");
-  cmd->add_option("scene", args->scene, "Scene file (JSON, see docs/scene.md)")->required();
+  addSceneOptions(cmd, *args, "in every frame");
   cmd->add_option("-o,--output", args->outdir, "Output folder (frames, manifest.json, manifest.csv, contact_sheet.png)")
       ->required();
   cmd->add_option("--vary", args->varies,
                   "KEY=VALUES: a list 1,4,8 or a range 0.3:0.9:0.15; several give their product, the first slowest");
   cmd->add_option("--table", args->table, "CSV of combinations: a header of keys, one row of values per frame");
-  cmd->add_option("--set", args->sets, "Override a scene key in every frame: --set camera.fov=40 (repeatable)");
-  cmd->add_option("--size", args->size, "Image size WxH (same as image.width / image.height)");
   cmd->add_option("--format", args->format, "Frame format: png, exr, ... (default: output.file's extension, else png)");
-  cmd->add_option("--threads", args->threads, "Worker threads (default: all cores)")->check(CLI::Range(1, 1024));
   cmd->add_option("--jobs", args->jobs, "Frames rendered at once, each over all threads (default 2)")
       ->check(CLI::Range(1, 64));
   cmd->add_flag("-q,--quiet", args->quiet, "Print nothing on success, no progress bar");
