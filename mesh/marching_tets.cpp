@@ -115,8 +115,18 @@ std::vector<glm::vec3> areaWeightedNormals(const TriangleMesh& surface) {
   return normals;
 }
 
+std::vector<glm::vec3> gradientNormals(const TriangleMesh& surface, const std::vector<glm::dvec3>& gradients) {
+  if (gradients.size() != surface.vertexCount()) throw Error("gradientNormals: one gradient per vertex expected");
+  std::vector<glm::vec3> normals = areaWeightedNormals(surface);
+  for (size_t i = 0; i < gradients.size(); ++i) {
+    const double l = glm::length(gradients[i]);
+    if (l > 0) normals[i] = glm::vec3(gradients[i] / l);  // else keep the mesh normal
+  }
+  return normals;
+}
+
 TriangleMesh marchingTets(const TetMesh& mesh, int field, const FieldGradients& gradients, float iso,
-                          NormalSource normals, IsoStats* statsOut) {
+                          NormalSource normals, IsoStats* statsOut, std::vector<glm::dvec3>* vertexGradients) {
   if (field < 0 || size_t(field) >= mesh.fields.size() || gradients.field != field)
     throw Error("marchingTets: field and gradients do not match");
   IsoStats stats;
@@ -196,13 +206,9 @@ TriangleMesh marchingTets(const TetMesh& mesh, int field, const FieldGradients& 
   out.triangles.reserve(tris.size());
   for (const glm::uvec3& t : tris) out.triangles.emplace_back(remap[t.x], remap[t.y], remap[t.z]);
   out.values.assign(out.positions.size(), iso);
-  out.normals = areaWeightedNormals(out);
-  if (normals == NormalSource::Gradient)
-    for (size_t i = 0; i < grads.size(); ++i) {
-      const double l = glm::length(grads[i]);
-      if (l > 0) out.normals[i] = glm::vec3(grads[i] / l);  // else keep the mesh normal
-    }
+  out.normals = normals == NormalSource::Gradient ? gradientNormals(out, grads) : areaWeightedNormals(out);
   if (statsOut) *statsOut = stats;
+  if (vertexGradients) *vertexGradients = std::move(grads);
   return out;
 }
 

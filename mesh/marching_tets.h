@@ -38,12 +38,20 @@ struct IsoStats {
 };
 
 // gradients: of the same field (computeGradients); used for orientation in zero-volume tets
-// and for NormalSource::Gradient.
+// and for NormalSource::Gradient. vertexGradients (when given): the interpolated Green-Gauss
+// gradient at each output vertex (field units per unit-cube length), one per position, so
+// that a later stage can re-interpolate them on the surface (the remeshing of
+// mesh/build/cgal_surface_processing.h).
 TriangleMesh marchingTets(const TetMesh& mesh, int field, const FieldGradients& gradients, float iso,
-                          NormalSource normals = NormalSource::Gradient, IsoStats* stats = nullptr);
+                          NormalSource normals = NormalSource::Gradient, IsoStats* stats = nullptr,
+                          std::vector<glm::dvec3>* vertexGradients = nullptr);
 
 // Area-weighted vertex normals ((b - a) x (c - a) summed per vertex, normalised; zero for a
 // vertex of no triangle of nonzero area). One per position.
 std::vector<glm::vec3> areaWeightedNormals(const TriangleMesh& surface);
+
+// Normals from per-vertex gradients (one per position): normalised; where a gradient is zero,
+// the area-weighted mesh normal.
+std::vector<glm::vec3> gradientNormals(const TriangleMesh& surface, const std::vector<glm::dvec3>& gradients);
 
 }  // namespace photic

@@ -19,6 +19,11 @@ struct SurfaceStats {
   // sum over triangles of a . (b x c) / 6: the enclosed volume of a closed surface, positive
   // when the normals point out (for an isosurface: when larger values lie outside).
   double signedVolume = 0;
+  // Shape: the mean length of the (undirected) edges, and the triangles' interior angles in
+  // degrees (smallest, largest, and their root-mean-square deviation from 60, 0 for a mesh of
+  // equilateral triangles). Triangles of zero area count with angles 0, 0 and 180.
+  double meanEdgeLength = 0;
+  double minAngle = 0, maxAngle = 0, angleDeviation = 0;
 };
 
 SurfaceStats surfaceStats(const TriangleMesh& surface);
