@@ -3,7 +3,7 @@ file(GLOB PHOTIC_MESH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cp
 # CGAL and TetGen stay in these translation units (DESIGN.md): their headers, flags and
 # warnings reach nothing else.
 set(PHOTIC_CGAL_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/build/cgal_surface.cpp ${CMAKE_CURRENT_SOURCE_DIR}/build/cgal_implicit.cpp
-    ${CMAKE_CURRENT_SOURCE_DIR}/build/cgal_points.cpp)
+    ${CMAKE_CURRENT_SOURCE_DIR}/build/cgal_points.cpp ${CMAKE_CURRENT_SOURCE_DIR}/build/cgal_surface_processing.cpp)
 set(PHOTIC_TETGEN_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/build/tetgen_builder.cpp)
 list(REMOVE_ITEM PHOTIC_MESH_SOURCES ${PHOTIC_CGAL_SOURCES} ${PHOTIC_TETGEN_SOURCES})
 
