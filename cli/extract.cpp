@@ -1,7 +1,9 @@
-// photic extract MESH --field F --iso V: the isosurface by marching tetrahedra (PLY/OBJ), its
-// object-space photic extremum lines (OBJ lines, SVG) and their line image through the
-// scene's camera, hidden parts removed.
+// photic extract MESH --field F --iso V: the isosurface by marching tetrahedra (PLY/OBJ),
+// optionally remeshed and smoothed (CGAL), its object-space photic extremum lines (OBJ lines,
+// SVG) and their line image through the scene's camera, hidden parts removed.
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -13,6 +15,7 @@
 #include "core/scene.h"
 #include "core/scene_camera.h"
 #include "core/timer.h"
+#include "mesh/build/cgal_surface_processing.h"
 #include "mesh/io/surface_write.h"
 #include "mesh/load.h"
 #include "mesh/marching_tets.h"
@@ -27,6 +30,7 @@ namespace {
 
 struct ExtractArgs {
   std::string mesh, scene, field, normals = "gradient", surface, lines, svg, lineImage, size;
+  std::string remesh, smoothMethod = "angle", remeshIterations = "3", smoothIterations = "0";
   std::vector<std::string> sets;
   std::optional<double> iso;
   double minGradient = 0, minStrength = 0.1, depthTolerance = 1.0, lineWidth = 1.0;
@@ -51,6 +55,45 @@ void checkOutput(const std::string& path, const std::vector<std::string>& extens
     throw InputError(path + ": cannot write: folder '" + parent.string() + "' does not exist");
 }
 
+// --remesh: "auto" (the mean edge length of the extracted surface), "Fx" (F times it) or an
+// absolute length in data units.
+struct RemeshTarget {
+  bool enabled = false, relative = false;
+  double value = 0;
+};
+
+RemeshTarget parseRemesh(const std::string& text) {
+  RemeshTarget target;
+  if (text.empty()) return target;
+  target.enabled = true;
+  if (text == "auto") {
+    target.relative = true;
+    target.value = 1.0;
+    return target;
+  }
+  std::string number = text;
+  if (!number.empty() && number.back() == 'x') {
+    target.relative = true;
+    number.pop_back();
+  }
+  char* end = nullptr;
+  target.value = number.empty() ? 0.0 : std::strtod(number.c_str(), &end);
+  if (number.empty() || *end != '\0' || !std::isfinite(target.value) || !(target.value > 0))
+    throw InputError("--remesh: expected a positive edge length in data units, a multiple of the mean edge length "
+                     "(e.g. 1.5x) or auto, found '" + text + "'");
+  return target;
+}
+
+// An iteration count in [lo, hi], or InputError naming the option (one line, unlike CLI11's).
+unsigned parseCount(const std::string& text, const char* option, unsigned lo, unsigned hi) {
+  char* end = nullptr;
+  const long value = text.empty() || text[0] == '-' ? -1 : std::strtol(text.c_str(), &end, 10);
+  if (value < long(lo) || value > long(hi) || *end != '\0')
+    throw InputError(std::string(option) + ": expected a whole number from " + std::to_string(lo) + " to " +
+                     std::to_string(hi) + ", found '" + text + "'");
+  return unsigned(value);
+}
+
 void runExtract(const ExtractArgs& args) {
   Timer total;
   checkOutput(args.surface, {".ply", ".obj"}, "-o");
@@ -60,6 +103,12 @@ void runExtract(const ExtractArgs& args) {
   if (args.normals != "gradient" && args.normals != "mesh")
     throw InputError("--normals: expected gradient or mesh, found '" + args.normals + "'");
   if (args.mesh.empty() && args.scene.empty()) throw InputError("give a MESH or --scene SCENE");
+  const RemeshTarget remesh = parseRemesh(args.remesh);
+  const unsigned remeshIterations = parseCount(args.remeshIterations, "--remesh-iterations", 1, 100);
+  const unsigned smoothIterations = parseCount(args.smoothIterations, "--smooth", 0, 1000);
+  if (args.smoothMethod != "angle" && args.smoothMethod != "tangential")
+    throw InputError("--smooth-method: expected angle or tangential, found '" + args.smoothMethod + "'");
+  const bool process = remesh.enabled || smoothIterations > 0;
 
   std::vector<std::string> overrides = args.sets;
   appendSizeOverrides(args.size, overrides);
@@ -84,10 +133,50 @@ void runExtract(const ExtractArgs& args) {
   FieldGradients gradients = computeGradients(mesh, field);
   IsoStats isoStats;
   Timer stage;
-  TriangleMesh surface = marchingTets(mesh, field, gradients, iso,
-                                      args.normals == "mesh" ? NormalSource::Mesh : NormalSource::Gradient, &isoStats);
+  const NormalSource normals = args.normals == "mesh" ? NormalSource::Mesh : NormalSource::Gradient;
+  std::vector<glm::dvec3> isoGradients;
+  TriangleMesh surface = marchingTets(mesh, field, gradients, iso, normals, &isoStats, process ? &isoGradients : nullptr);
   const double isoSeconds = stage.seconds();
-  const SurfaceStats st = surfaceStats(surface);
+  const SurfaceStats isoSt = surfaceStats(surface);
+
+  // Remeshing and smoothing (CGAL) keep every vertex on the extracted surface; the normals
+  // are computed again: Green-Gauss gradients interpolated at the new vertices' places on the
+  // old surface (the same values the ray caster blends there), or the new mesh's own.
+  SurfaceProcessing processing;
+  double processSeconds = 0;
+  uint64_t degenerateRemoved = 0;
+  if (process) {
+    stage.reset();
+    if (remesh.enabled) {
+      processing.remeshEdgeLength = remesh.relative ? remesh.value * isoSt.meanEdgeLength : remesh.value;
+      processing.remeshIterations = remeshIterations;
+      // An equilateral triangle of edge L has area L^2 sqrt(3) / 4.
+      const double estimate = isoSt.area / (processing.remeshEdgeLength * processing.remeshEdgeLength * 0.4330127);
+      if (estimate > 5e7) {
+        char buf[200];
+        std::snprintf(buf, sizeof buf, "--remesh %s: an edge length of %g would make about %.3g triangles (at most 5e7)",
+                      args.remesh.c_str(), processing.remeshEdgeLength, estimate);
+        throw InputError(buf);
+      }
+    }
+    processing.smoothIterations = smoothIterations;
+    processing.smoothMethod = args.smoothMethod == "angle" ? SmoothMethod::Angle : SmoothMethod::Tangential;
+    ProcessedSurface processed = processSurface(surface, processing, mesh.source);
+    TriangleMesh& out = processed.surface;
+    out.values.assign(out.vertexCount(), iso);
+    out.normals = normals == NormalSource::Gradient
+                      ? gradientNormals(out, resampleOnInput(isoGradients, surface, processed.origins))
+                      : areaWeightedNormals(out);
+    degenerateRemoved = processed.degenerateRemoved;
+    surface = std::move(out);
+    processSeconds = stage.seconds();
+  }
+  const SurfaceStats st = process ? surfaceStats(surface) : isoSt;
+  if (st.euler() != isoSt.euler() || (st.boundaryEdges == 0) != (isoSt.boundaryEdges == 0) ||
+      st.nonManifoldEdges != 0 || st.misorientedEdges != 0)
+    throw Error("surface processing changed the topology: Euler characteristic " + std::to_string(isoSt.euler()) +
+                " -> " + std::to_string(st.euler()) + ", boundary edges " + std::to_string(isoSt.boundaryEdges) +
+                " -> " + std::to_string(st.boundaryEdges));
   if (!args.surface.empty()) writeSurface(args.surface, surface, args.ascii);
 
   SurfacePels pels;
@@ -149,6 +238,10 @@ void runExtract(const ExtractArgs& args) {
                         {"euler", st.euler()},
                         {"area", st.area},
                         {"volume", st.signedVolume},
+                        {"mean_edge_length", st.meanEdgeLength},
+                        {"min_angle", st.minAngle},
+                        {"max_angle", st.maxAngle},
+                        {"angle_deviation", st.angleDeviation},
                         {"crossed_tets", isoStats.crossedTets},
                         {"degenerate_triangles", isoStats.degenerateTriangles},
                         {"cancelled_pairs", isoStats.cancelledPairs},
@@ -157,12 +250,52 @@ void runExtract(const ExtractArgs& args) {
                         {"pel_lines", pels.lines.size()},
                         {"pel_dropped_lines", pels.droppedLines},
                         {"line_pixels", linePixels},
-                        {"times", {{"marching_tets", isoSeconds}, {"pels", pelSeconds}, {"total", total.seconds()}}}};
+                        {"times",
+                         {{"marching_tets", isoSeconds},
+                          {"processing", processSeconds},
+                          {"pels", pelSeconds},
+                          {"total", total.seconds()}}}};
+    if (process)
+      j["processing"] = {{"remesh_edge_length", processing.remeshEdgeLength},
+                         {"remesh_iterations", remesh.enabled ? processing.remeshIterations : 0u},
+                         {"smooth_iterations", processing.smoothIterations},
+                         {"smooth_method", processing.smoothIterations ? args.smoothMethod : "none"},
+                         {"degenerate_removed", degenerateRemoved},
+                         {"vertices_before", isoSt.vertices},
+                         {"triangles_before", isoSt.triangles},
+                         {"min_angle_before", isoSt.minAngle},
+                         {"max_angle_before", isoSt.maxAngle},
+                         {"angle_deviation_before", isoSt.angleDeviation},
+                         {"mean_edge_length_before", isoSt.meanEdgeLength},
+                         {"area_before", isoSt.area}};
     std::printf("%s\n", j.dump().c_str());
   } else if (!args.quiet) {
     std::printf("isosurface %g of '%s': %llu vertices, %llu triangles (%llu crossed tets, %llu degenerate dropped)\n",
-                double(iso), f.name.c_str(), (unsigned long long)st.vertices, (unsigned long long)st.triangles,
+                double(iso), f.name.c_str(), (unsigned long long)isoSt.vertices, (unsigned long long)isoSt.triangles,
                 (unsigned long long)isoStats.crossedTets, (unsigned long long)isoStats.degenerateTriangles);
+    if (process) {
+      std::string what;
+      char buf[160];
+      if (remesh.enabled) {
+        if (remesh.relative)
+          std::snprintf(buf, sizeof buf, "remeshed to edge %.4g = %gx the mean (%u iterations)",
+                        processing.remeshEdgeLength, remesh.value, processing.remeshIterations);
+        else
+          std::snprintf(buf, sizeof buf, "remeshed to edge %.4g (%u iterations)", processing.remeshEdgeLength,
+                        processing.remeshIterations);
+        what = buf;
+      }
+      if (processing.smoothIterations) {
+        std::snprintf(buf, sizeof buf, "smoothed (%s, %u iterations)", args.smoothMethod.c_str(),
+                      processing.smoothIterations);
+        what += (what.empty() ? "" : ", ") + std::string(buf);
+      }
+      std::printf("processed  %s: %llu -> %llu vertices, %llu -> %llu triangles, angles %.1f..%.1f -> %.1f..%.1f deg, "
+                  "%.2f s\n",
+                  what.c_str(), (unsigned long long)isoSt.vertices, (unsigned long long)st.vertices,
+                  (unsigned long long)isoSt.triangles, (unsigned long long)st.triangles, isoSt.minAngle, isoSt.maxAngle,
+                  st.minAngle, st.maxAngle, processSeconds);
+    }
     std::printf("topology   %s, Euler characteristic %lld; area %.6g, enclosed volume %.6g (data units)\n",
                 st.closedManifold() ? "closed manifold"
                                     : (st.nonManifoldEdges ? "non-manifold" : "open (ends at the mesh boundary)"),
@@ -171,7 +304,10 @@ void runExtract(const ExtractArgs& args) {
       std::printf("PELs       %zu segments, %zu polylines (%zu below --pel-min-strength)%s\n", pels.segments,
                   pels.lines.size(), pels.droppedLines,
                   args.lineImage.empty() ? "" : (", " + std::to_string(linePixels) + " line pixels").c_str());
-    std::printf("time       %.2f s (marching tets %.3f s, PELs %.3f s)\n", total.seconds(), isoSeconds, pelSeconds);
+    char processTime[64] = "";
+    if (process) std::snprintf(processTime, sizeof processTime, "processing %.3f s, ", processSeconds);
+    std::printf("time       %.2f s (marching tets %.3f s, %sPELs %.3f s)\n", total.seconds(), isoSeconds, processTime,
+                pelSeconds);
   }
 }
 
@@ -189,6 +325,14 @@ void addExtractCommand(CLI::App& app) {
   cmd->add_option("-o,--output", args->surface, "Write the isosurface: .ply (binary; --ascii) or .obj");
   cmd->add_option("--normals", args->normals, "Vertex normals: gradient (Green-Gauss, default) or mesh");
   cmd->add_flag("--ascii", args->ascii, "ASCII PLY");
+  cmd->add_option("--remesh", args->remesh,
+                  "Isotropic remeshing (CGAL) to this edge length: data units, Fx (F times the mean edge length of "
+                  "the extracted surface) or auto (1x)");
+  cmd->add_option("--remesh-iterations", args->remeshIterations, "Iterations of --remesh, 1 to 100 (default 3)");
+  cmd->add_option("--smooth", args->smoothIterations,
+                  "Smoothing iterations (CGAL) after any remeshing, 0 to 1000 (default 0)");
+  cmd->add_option("--smooth-method", args->smoothMethod,
+                  "angle (CGAL angle smoothing, default) or tangential (CGAL tangential relaxation)");
   cmd->add_option("--lines", args->lines, "Write the object-space PELs as OBJ polylines (data coordinates)");
   cmd->add_option("--svg", args->svg, "Write the visible PELs projected through the camera as SVG");
   cmd->add_option("--line-image", args->lineImage,

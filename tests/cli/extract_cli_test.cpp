@@ -56,6 +56,58 @@ TEST(ExtractCli, WritesSurfaceLinesSvgAndLineImage) {
   EXPECT_EQ(readFileBytes(dir + "/t2.obj").find("# photic isosurface"), 0u);
 }
 
+TEST(ExtractCli, RemeshAndSmoothKeepTheTopologyAndAreDeterministic) {
+  std::string dir = test::tempDir("extract_cli_remesh");
+  std::string scene = writeScene(dir);
+  auto plain = test::runPhotic("extract --scene " + scene + " --json");
+  ASSERT_EQ(plain.exitCode, 0) << plain.err;
+  const auto p = nlohmann::json::parse(plain.out);
+  EXPECT_FALSE(p.contains("processing"));
+  EXPECT_LT(p["min_angle"].get<double>(), 5.0);  // marching tets' slivers
+  const std::string args = "extract --scene " + scene + " --remesh auto --smooth 3 --lines " + dir + "/l.obj --json -o " + dir;
+  auto r = test::runPhotic(args + "/a.ply");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j["closed_manifold"].get<bool>());
+  EXPECT_EQ(j["euler"].get<int>(), 0);
+  EXPECT_NEAR(j["area"].get<double>(), p["area"].get<double>(), 0.01 * p["area"].get<double>());
+  EXPECT_GT(j["min_angle"].get<double>(), 15.0);
+  EXPECT_GT(j["pel_lines"].get<int>(), 0);
+  const auto& q = j["processing"];
+  EXPECT_EQ(q["triangles_before"], p["triangles"]);
+  EXPECT_EQ(q["vertices_before"], p["vertices"]);
+  EXPECT_DOUBLE_EQ(q["remesh_edge_length"].get<double>(), p["mean_edge_length"].get<double>());
+  EXPECT_NEAR(j["mean_edge_length"].get<double>(), p["mean_edge_length"].get<double>(),
+              0.2 * p["mean_edge_length"].get<double>());
+  EXPECT_EQ(q["smooth_iterations"].get<int>(), 3);
+  EXPECT_EQ(q["smooth_method"].get<std::string>(), "angle");
+  // Same input, same bytes.
+  r = test::runPhotic(args + "/b.ply");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_EQ(readFileBytes(dir + "/a.ply"), readFileBytes(dir + "/b.ply"));
+}
+
+TEST(ExtractCli, RemeshSummaryMeshNormalsAndAnOpenSurface) {
+  std::string dir = test::tempDir("extract_cli_remesh_open");
+  std::string scene = writeScene(dir);
+  // The summary line, an absolute length, tangential relaxation, mesh normals.
+  auto r = test::runPhotic("extract --scene " + scene +
+                           " --remesh 0.1 --remesh-iterations 2 --smooth 2 --smooth-method tangential --normals mesh");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.out.find("processed  remeshed to edge 0.1 (2 iterations), smoothed (tangential, 2 iterations): "),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find(" triangles, angles "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("closed manifold, Euler characteristic 0"), std::string::npos) << r.out;
+  // An open surface (the ramp's plane ends at the grid's faces) stays open, Euler 1.
+  r = test::runPhotic("extract --scene " + scene + " --field ramp --iso 0.25 --remesh 1.5x --smooth 2 --json");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const auto o = nlohmann::json::parse(r.out);
+  EXPECT_EQ(o["euler"].get<int>(), 1);
+  EXPECT_GT(o["boundary_edges"].get<int>(), 0);
+  EXPECT_EQ(o["nonmanifold_edges"].get<int>(), 0);
+}
+
 TEST(ExtractCli, BadInputExitsTwoAndWritesNothing) {
   std::string dir = test::tempDir("extract_cli_bad");
   std::string scene = writeScene(dir);
@@ -69,6 +121,12 @@ TEST(ExtractCli, BadInputExitsTwoAndWritesNothing) {
       {"-o " + dir + "/a.stl", "expects .ply, .obj"},
       {"--lines " + dir + "/a.txt", "--lines expects .obj"},
       {"--normals bent -o " + dir + "/a.ply", "--normals"},
+      {"--remesh -0.1 -o " + dir + "/a.ply", "--remesh: expected a positive edge length"},
+      {"--remesh 2y -o " + dir + "/a.ply", "found '2y'"},
+      {"--remesh 0.001x -o " + dir + "/a.ply", "triangles (at most 5e7)"},
+      {"--remesh auto --remesh-iterations 0 -o " + dir + "/a.ply", "--remesh-iterations: expected a whole number"},
+      {"--smooth 2.5 -o " + dir + "/a.ply", "--smooth: expected a whole number from 0 to 1000, found '2.5'"},
+      {"--smooth 3 --smooth-method laplace -o " + dir + "/a.ply", "--smooth-method: expected angle or tangential"},
   };
   for (const Case& c : cases) {
     auto r = test::runPhotic("extract --scene " + scene + " " + c.args);
