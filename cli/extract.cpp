@@ -144,7 +144,7 @@ void runExtract(const ExtractArgs& args) {
   // old surface (the same values the ray caster blends there), or the new mesh's own.
   SurfaceProcessing processing;
   double processSeconds = 0;
-  uint64_t degenerateRemoved = 0;
+  ProcessedSurface report;  // its counts (the surface itself moves into `surface`)
   if (process) {
     stage.reset();
     if (remesh.enabled) {
@@ -167,7 +167,11 @@ void runExtract(const ExtractArgs& args) {
     out.normals = normals == NormalSource::Gradient
                       ? gradientNormals(out, resampleOnInput(isoGradients, surface, processed.origins))
                       : areaWeightedNormals(out);
-    degenerateRemoved = processed.degenerateRemoved;
+    report.degenerateRemoved = processed.degenerateRemoved;
+    report.smoothIterationsDone = processed.smoothIterationsDone;
+    report.smoothStopped = processed.smoothStopped;
+    report.heldBackVertices = processed.heldBackVertices;
+    report.selfIntersections = processed.selfIntersections;
     surface = std::move(out);
     processSeconds = stage.seconds();
   }
@@ -259,8 +263,11 @@ void runExtract(const ExtractArgs& args) {
       j["processing"] = {{"remesh_edge_length", processing.remeshEdgeLength},
                          {"remesh_iterations", remesh.enabled ? processing.remeshIterations : 0u},
                          {"smooth_iterations", processing.smoothIterations},
+                         {"smooth_iterations_done", report.smoothIterationsDone},
                          {"smooth_method", processing.smoothIterations ? args.smoothMethod : "none"},
-                         {"degenerate_removed", degenerateRemoved},
+                         {"smooth_held_back_vertices", report.heldBackVertices},
+                         {"degenerate_removed", report.degenerateRemoved},
+                         {"self_intersections", report.selfIntersections},
                          {"vertices_before", isoSt.vertices},
                          {"triangles_before", isoSt.triangles},
                          {"min_angle_before", isoSt.minAngle},
@@ -286,10 +293,19 @@ void runExtract(const ExtractArgs& args) {
         what = buf;
       }
       if (processing.smoothIterations) {
-        std::snprintf(buf, sizeof buf, "smoothed (%s, %u iterations)", args.smoothMethod.c_str(),
-                      processing.smoothIterations);
+        if (report.smoothStopped)
+          std::snprintf(buf, sizeof buf, "smoothed (%s, %u of %u iterations: the next folded the surface)",
+                        args.smoothMethod.c_str(), report.smoothIterationsDone, processing.smoothIterations);
+        else
+          std::snprintf(buf, sizeof buf, "smoothed (%s, %u iterations)", args.smoothMethod.c_str(),
+                        processing.smoothIterations);
         what += (what.empty() ? "" : ", ") + std::string(buf);
+        if (report.heldBackVertices) what += ", " + std::to_string(report.heldBackVertices) + " folding moves undone";
+        if (report.degenerateRemoved)
+          what += ", " + std::to_string(report.degenerateRemoved) + " degenerate triangles removed first";
       }
+      if (report.selfIntersections)
+        what += ", " + std::to_string(report.selfIntersections) + " self-intersecting triangle pairs";
       std::printf("processed  %s: %llu -> %llu vertices, %llu -> %llu triangles, angles %.1f..%.1f -> %.1f..%.1f deg, "
                   "%.2f s\n",
                   what.c_str(), (unsigned long long)isoSt.vertices, (unsigned long long)st.vertices,

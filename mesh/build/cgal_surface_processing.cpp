@@ -10,11 +10,13 @@
 #include <CGAL/Polygon_mesh_processing/angle_and_area_smoothing.h>
 #include <CGAL/Polygon_mesh_processing/remesh.h>
 #include <CGAL/Polygon_mesh_processing/repair_degeneracies.h>
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Polygon_mesh_processing/shape_predicates.h>
 #include <CGAL/Polygon_mesh_processing/tangential_relaxation.h>
 #include <CGAL/Surface_mesh.h>
 
 #include <algorithm>
+#include <iterator>
 
 #include "core/error.h"
 
@@ -75,7 +77,8 @@ ProcessedSurface processSurface(const TriangleMesh& input, const SurfaceProcessi
     using V = SurfaceMesh::Vertex_index;
     if (m.add_face(V(f.x), V(f.y), V(f.z)) == SurfaceMesh::null_face())
       throw InputError::inFile(name, "cannot remesh or smooth a non-manifold surface: triangle " + std::to_string(t) +
-                                         " shares an edge with two others or touches them at a single vertex");
+                                         " makes an edge of three triangles or a vertex where two sheets touch (an "
+                                         "isovalue equal to vertex values can make those: move it slightly)");
     triangles.emplace_back(m.point(V(f.x)), m.point(V(f.y)), m.point(V(f.z)));
   }
   // Marching tets leaves no vertex unused; other inputs might.
@@ -102,18 +105,45 @@ ProcessedSurface processSurface(const TriangleMesh& input, const SurfaceProcessi
       m.collect_garbage();
       out.degenerateRemoved = degenerate;
     }
-    if (options.smoothMethod == SmoothMethod::Angle) {
-      PMP::angle_and_area_smoothing(faces(m), m,
-                                    CGAL::parameters::number_of_iterations(options.smoothIterations)
-                                        .use_angle_smoothing(true)
-                                        .use_area_smoothing(false)
-                                        .use_safety_constraints(true)
-                                        .do_project(true));
-    } else {
-      for (unsigned i = 0; i < options.smoothIterations; ++i) {
+    // One iteration at a time, each projected onto the input (not onto the previous
+    // iterate, so nothing drifts). Where a move makes the surface intersect itself (angle
+    // smoothing can fold marching tets' slivers over), the vertices of the intersecting
+    // triangles go back to where they were, until no intersection is left; when that takes
+    // too many rounds, the whole iteration is undone and the smoothing stops.
+    std::vector<Point> saved;
+    std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> pairs;
+    for (unsigned i = 0; i < options.smoothIterations && !out.smoothStopped; ++i) {
+      saved.assign(m.points().begin(), m.points().end());
+      if (options.smoothMethod == SmoothMethod::Angle)
+        PMP::angle_and_area_smoothing(faces(m), m,
+                                      CGAL::parameters::number_of_iterations(1)
+                                          .use_angle_smoothing(true)
+                                          .use_area_smoothing(false)
+                                          .use_safety_constraints(true)
+                                          .do_project(false));
+      else
         PMP::tangential_relaxation(vertices(m), m, CGAL::parameters::number_of_iterations(1));
-        for (SurfaceMesh::Vertex_index v : m.vertices()) m.point(v) = tree.closest_point(m.point(v));
+      for (SurfaceMesh::Vertex_index v : m.vertices()) m.point(v) = tree.closest_point(m.point(v));
+      std::vector<uint8_t> heldBack(m.number_of_vertices(), 0);
+      for (int round = 0;; ++round) {
+        pairs.clear();
+        PMP::self_intersections(faces(m), m, std::back_inserter(pairs));
+        if (pairs.empty()) break;
+        if (round == 8) {
+          std::copy(saved.begin(), saved.end(), m.points().begin());
+          out.smoothStopped = true;
+          break;
+        }
+        for (const auto& [f, g] : pairs)
+          for (SurfaceMesh::Face_index h : {f, g})
+            for (SurfaceMesh::Vertex_index v : CGAL::vertices_around_face(m.halfedge(h), m)) {
+              m.point(v) = saved[size_t(v)];
+              heldBack[size_t(v)] = 1;
+            }
       }
+      if (out.smoothStopped) break;
+      ++out.smoothIterationsDone;
+      for (uint8_t held : heldBack) out.heldBackVertices += held;
     }
   }
 
@@ -127,9 +157,16 @@ ProcessedSurface processSurface(const TriangleMesh& input, const SurfaceProcessi
     const glm::dvec3 a = input.positions[f.x], b = input.positions[f.y], c = input.positions[f.z];
     SurfacePoint sp{t, barycentricWeights(toGlm(q), a, b, c)};
     index[size_t(v)] = uint32_t(out.surface.positions.size());
-    out.surface.positions.push_back(a * sp.weights.x + b * sp.weights.y + c * sp.weights.z);
+    const glm::dvec3 p = a * sp.weights.x + b * sp.weights.y + c * sp.weights.z;
+    out.surface.positions.push_back(p);
     out.origins.push_back(sp);
+    m.point(v) = Point(p.x, p.y, p.z);
   }
+  // Marching tets' surfaces are free of self-intersections by construction (one planar
+  // piece per tet); any the result has came from remeshing (smoothing undoes its own).
+  std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> intersecting;
+  PMP::self_intersections(faces(m), m, std::back_inserter(intersecting));
+  out.selfIntersections = intersecting.size();
   out.surface.triangles.reserve(m.number_of_faces());
   for (SurfaceMesh::Face_index f : m.faces()) {
     glm::uvec3 tri;

@@ -2,15 +2,16 @@
 // Remeshing and smoothing of a triangle surface (an extracted isosurface) with CGAL's Polygon
 // Mesh Processing, behind plain data: no CGAL type leaves cgal_surface_processing.cpp.
 //
-// The surface stays on itself: isotropic remeshing and angle smoothing project their
-// vertices onto the input surface, and at the end every output vertex is moved to its
-// closest point on the input (an AABB tree) and told where that is (SurfacePoint), so that
+// The surface stays on itself: remeshing projects its vertices onto the input surface, every
+// smoothing iteration moves them to their closest points on the input (an AABB tree), and
+// at the end every output vertex is told where on the input it is (SurfacePoint), so that
 // what was interpolated on the input (the Green-Gauss gradients of marching tetrahedra) can
 // be interpolated again at the new vertices (resampleOnInput). The connectivity keeps its
 // topology (no operation changes the Euler characteristic or opens a closed surface) and
 // its orientation. Boundary edges of an open surface are split but never collapsed, flipped
-// or moved: the boundary curve stays the same polyline, refined. Serial and free of random
-// choices: the same input gives the same output, bit for bit.
+// or moved: the boundary curve stays the same polyline, refined. Smoothing moves that make
+// the surface intersect itself are undone. Serial and free of random choices: the same input
+// gives the same output, bit for bit.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -24,9 +25,9 @@ namespace photic {
 enum class SmoothMethod {
   Angle,       // CGAL angle_and_area_smoothing with use_area_smoothing(false) (area smoothing
                // needs Ceres): vertices move to make angles uniform; moves that lower the
-               // smallest angle around a vertex are rejected; projected after every iteration
-  Tangential,  // CGAL tangential_relaxation: to the neighbours' centroid within the tangent
-               // plane, then projected onto the input surface, once per iteration
+               // smallest angle around a vertex are rejected (use_safety_constraints)
+  Tangential,  // CGAL tangential_relaxation: each vertex to its neighbours' centroid, within
+               // its tangent plane
 };
 
 struct SurfaceProcessing {
@@ -50,6 +51,10 @@ struct ProcessedSurface {
   TriangleMesh surface;               // positions and triangles; normals and values empty
   std::vector<SurfacePoint> origins;  // one per output vertex
   uint64_t degenerateRemoved = 0;     // degenerate triangles removed before smoothing
+  unsigned smoothIterationsDone = 0;  // fewer than asked when smoothStopped
+  bool smoothStopped = false;         // an iteration could not be kept free of self-intersections
+  uint64_t heldBackVertices = 0;      // summed over the iterations: moves undone, as they folded the surface
+  uint64_t selfIntersections = 0;     // pairs of triangles of the result that intersect (0 expected)
 };
 
 // input: a consistently oriented 2-manifold (closed or with boundary), e.g. marching tets'

@@ -4,6 +4,8 @@
 
 #include <map>
 
+#include "core/error.h"
+#include "mesh/build/cgal_surface_processing.h"
 #include "mesh/load.h"
 #include "mesh/marching_tets.h"
 #include "mesh/surface_stats.h"
@@ -23,6 +25,32 @@ TEST(ExtractDatasets, TorsoShellIsClosed) {
   EXPECT_TRUE(st.closedManifold());
   EXPECT_EQ(st.euler(), 2);
   EXPECT_LT(st.signedVolume, 0);  // larger values inside (1 at the heart cavity)
+}
+
+TEST(ExtractDatasets, TorsoSurfacesRemeshedAndSmoothedKeepTheirTopologyWithoutFolds) {
+  // Angle smoothing straight on marching tets' slivers folds some over (CGAL stops there);
+  // processSurface undoes those moves.
+  PHOTIC_REQUIRE_DATASETS(dir);
+  for (const auto& [file, iso] : {std::pair{"torso_skin_harmonic.off", 0.0f}, std::pair{"torso_laplace.off", 0.5f}}) {
+    TetMesh mesh = loadMesh(dir + "/torso/" + file);
+    const TriangleMesh s = isosurface(mesh, iso);
+    const SurfaceStats before = surfaceStats(s);
+    for (int variant = 0; variant < 3; ++variant) {
+      SurfaceProcessing options;
+      options.smoothIterations = 5;
+      options.smoothMethod = variant == 1 ? SmoothMethod::Tangential : SmoothMethod::Angle;
+      if (variant == 2) options.remeshEdgeLength = before.meanEdgeLength;
+      const ProcessedSurface p = processSurface(s, options, file);
+      const SurfaceStats st = surfaceStats(p.surface);
+      EXPECT_EQ(p.selfIntersections, 0u) << file << " " << variant;
+      EXPECT_EQ(p.smoothIterationsDone, 5u) << file << " " << variant;
+      EXPECT_EQ(st.euler(), before.euler()) << file << " " << variant;
+      EXPECT_EQ(st.nonManifoldEdges + st.misorientedEdges, 0u) << file << " " << variant;
+      EXPECT_EQ(st.boundaryEdges == 0, before.boundaryEdges == 0) << file << " " << variant;
+      EXPECT_LT(st.angleDeviation, before.angleDeviation) << file << " " << variant;
+      EXPECT_NEAR(st.area, before.area, 0.01 * before.area) << file << " " << variant;
+    }
+  }
 }
 
 TEST(ExtractDatasets, CarotidAtAnIntegerIsovalueHasNoHoles) {

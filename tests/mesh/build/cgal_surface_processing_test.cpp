@@ -40,6 +40,7 @@ double largestRadialError(const TriangleMesh& s) {
 }
 
 void expectOnInput(const ProcessedSurface& p, const TriangleMesh& input) {
+  EXPECT_EQ(p.selfIntersections, 0u);
   ASSERT_EQ(p.origins.size(), p.surface.vertexCount());
   // Each vertex is exactly the blend its origin names (the same arithmetic, the same bits).
   const std::vector<glm::dvec3> blended = resampleOnInput(input.positions, input, p.origins);
@@ -88,6 +89,8 @@ TEST(SurfaceProcessing, SmoothingImprovesTheAnglesAndKeepsTheSphere) {
     const ProcessedSurface p = processSurface(e.surface, options, "sphere");
     const SurfaceStats st = surfaceStats(p.surface);
     const char* name = method == SmoothMethod::Angle ? "angle" : "tangential";
+    EXPECT_EQ(p.smoothIterationsDone, 5u) << name;
+    EXPECT_FALSE(p.smoothStopped) << name;
     EXPECT_TRUE(st.closedManifold()) << name;
     EXPECT_EQ(st.euler(), 2) << name;
     // Smoothing moves vertices and keeps the connectivity (repairs of degenerate triangles aside).
