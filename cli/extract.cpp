@@ -172,6 +172,7 @@ void runExtract(const ExtractArgs& args) {
     report.smoothStopped = processed.smoothStopped;
     report.heldBackVertices = processed.heldBackVertices;
     report.selfIntersections = processed.selfIntersections;
+    report.inputSelfIntersections = processed.inputSelfIntersections;
     surface = std::move(out);
     processSeconds = stage.seconds();
   }
@@ -267,6 +268,7 @@ void runExtract(const ExtractArgs& args) {
                          {"smooth_method", processing.smoothIterations ? args.smoothMethod : "none"},
                          {"smooth_held_back_vertices", report.heldBackVertices},
                          {"degenerate_removed", report.degenerateRemoved},
+                         {"self_intersections_before", report.inputSelfIntersections},
                          {"self_intersections", report.selfIntersections},
                          {"vertices_before", isoSt.vertices},
                          {"triangles_before", isoSt.triangles},
@@ -304,8 +306,9 @@ void runExtract(const ExtractArgs& args) {
         if (report.degenerateRemoved)
           what += ", " + std::to_string(report.degenerateRemoved) + " degenerate triangles removed first";
       }
-      if (report.selfIntersections)
-        what += ", " + std::to_string(report.selfIntersections) + " self-intersecting triangle pairs";
+      if (report.selfIntersections || report.inputSelfIntersections)
+        what += ", self-intersecting triangle pairs " + std::to_string(report.inputSelfIntersections) + " -> " +
+                std::to_string(report.selfIntersections);
       std::printf("processed  %s: %llu -> %llu vertices, %llu -> %llu triangles, angles %.1f..%.1f -> %.1f..%.1f deg, "
                   "%.2f s\n",
                   what.c_str(), (unsigned long long)isoSt.vertices, (unsigned long long)st.vertices,

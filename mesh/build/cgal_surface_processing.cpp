@@ -17,6 +17,7 @@
 
 #include <algorithm>
 #include <iterator>
+#include <set>
 
 #include "core/error.h"
 
@@ -31,6 +32,16 @@ using SurfaceMesh = CGAL::Surface_mesh<Point>;
 using Triangles = std::vector<Kernel::Triangle_3>;
 using Primitive = CGAL::AABB_triangle_primitive<Kernel, Triangles::const_iterator>;
 using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
+using FacePair = std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>;
+
+// The pairs of faces of m that intersect, each as (smaller, larger).
+std::vector<FacePair> intersectingPairs(const SurfaceMesh& m) {
+  std::vector<FacePair> pairs;
+  CGAL::Polygon_mesh_processing::self_intersections(faces(m), m, std::back_inserter(pairs));
+  for (FacePair& p : pairs)
+    if (p.second < p.first) std::swap(p.first, p.second);
+  return pairs;
+}
 
 glm::dvec3 toGlm(const Point& p) { return {p.x(), p.y(), p.z()}; }
 
@@ -89,6 +100,7 @@ ProcessedSurface processSurface(const TriangleMesh& input, const SurfaceProcessi
   tree.accelerate_distance_queries();
 
   ProcessedSurface out;
+  out.inputSelfIntersections = intersectingPairs(m).size();
   if (options.remeshEdgeLength > 0) {
     // Boundary edges count as constrained: split, never collapsed, flipped or moved.
     PMP::isotropic_remeshing(faces(m), options.remeshEdgeLength, m,
@@ -98,22 +110,42 @@ ProcessedSurface processSurface(const TriangleMesh& input, const SurfaceProcessi
   if (options.smoothIterations > 0) {
     // The smoother's angles are undefined on triangles without area; CGAL's repair collapses
     // or flips them away (the input's may have some, remeshing leaves none).
-    uint64_t degenerate = 0;
-    for (SurfaceMesh::Face_index f : m.faces()) degenerate += PMP::is_degenerate_triangle_face(f, m);
-    if (degenerate) {
+    for (SurfaceMesh::Face_index f : m.faces()) out.degenerateRemoved += PMP::is_degenerate_triangle_face(f, m);
+    if (out.degenerateRemoved) {
       PMP::remove_degenerate_faces(m);
       m.collect_garbage();
-      out.degenerateRemoved = degenerate;
     }
+  }
+
+  // Every vertex onto its closest point of the input, and where that is (vertex indices are
+  // compact after collect_garbage). The positions are the blends the origins name, so what
+  // is checked for intersections below is exactly what is returned.
+  std::vector<SurfacePoint> origins(m.number_of_vertices());
+  auto project = [&](SurfaceMesh::Vertex_index v) {
+    const auto [q, it] = tree.closest_point_and_primitive(m.point(v));
+    const uint32_t t = uint32_t(it - triangles.cbegin());
+    const glm::uvec3& f = input.triangles[t];
+    const glm::dvec3 a = input.positions[f.x], b = input.positions[f.y], c = input.positions[f.z];
+    const SurfacePoint sp{t, barycentricWeights(toGlm(q), a, b, c)};
+    const glm::dvec3 p = a * sp.weights.x + b * sp.weights.y + c * sp.weights.z;
+    m.point(v) = Point(p.x, p.y, p.z);
+    origins[size_t(v)] = sp;
+  };
+  for (SurfaceMesh::Vertex_index v : m.vertices()) project(v);
+
+  if (options.smoothIterations > 0) {
     // One iteration at a time, each projected onto the input (not onto the previous
-    // iterate, so nothing drifts). Where a move makes the surface intersect itself (angle
-    // smoothing can fold marching tets' slivers over), the vertices of the intersecting
-    // triangles go back to where they were, until no intersection is left; when that takes
-    // too many rounds, the whole iteration is undone and the smoothing stops.
-    std::vector<Point> saved;
-    std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> pairs;
+    // iterate, so nothing drifts). Where a move makes the surface intersect itself where it
+    // did not before (angle smoothing can fold marching tets' slivers over), the vertices of
+    // those triangles go back to where they were, until no new intersection is left; when
+    // that takes too many rounds, the whole iteration is undone and the smoothing stops.
+    const std::vector<FacePair> before = intersectingPairs(m);
+    const std::set<FacePair> allowed(before.begin(), before.end());
+    std::vector<Point> savedPoints;
+    std::vector<SurfacePoint> savedOrigins;
     for (unsigned i = 0; i < options.smoothIterations && !out.smoothStopped; ++i) {
-      saved.assign(m.points().begin(), m.points().end());
+      savedPoints.assign(m.points().begin(), m.points().end());
+      savedOrigins = origins;
       if (options.smoothMethod == SmoothMethod::Angle)
         PMP::angle_and_area_smoothing(faces(m), m,
                                       CGAL::parameters::number_of_iterations(1)
@@ -123,21 +155,24 @@ ProcessedSurface processSurface(const TriangleMesh& input, const SurfaceProcessi
                                           .do_project(false));
       else
         PMP::tangential_relaxation(vertices(m), m, CGAL::parameters::number_of_iterations(1));
-      for (SurfaceMesh::Vertex_index v : m.vertices()) m.point(v) = tree.closest_point(m.point(v));
+      for (SurfaceMesh::Vertex_index v : m.vertices()) project(v);
       std::vector<uint8_t> heldBack(m.number_of_vertices(), 0);
       for (int round = 0;; ++round) {
-        pairs.clear();
-        PMP::self_intersections(faces(m), m, std::back_inserter(pairs));
+        std::vector<FacePair> pairs = intersectingPairs(m);
+        pairs.erase(std::remove_if(pairs.begin(), pairs.end(), [&](const FacePair& p) { return allowed.count(p) > 0; }),
+                    pairs.end());
         if (pairs.empty()) break;
         if (round == 8) {
-          std::copy(saved.begin(), saved.end(), m.points().begin());
+          std::copy(savedPoints.begin(), savedPoints.end(), m.points().begin());
+          origins = savedOrigins;
           out.smoothStopped = true;
           break;
         }
         for (const auto& [f, g] : pairs)
           for (SurfaceMesh::Face_index h : {f, g})
             for (SurfaceMesh::Vertex_index v : CGAL::vertices_around_face(m.halfedge(h), m)) {
-              m.point(v) = saved[size_t(v)];
+              m.point(v) = savedPoints[size_t(v)];
+              origins[size_t(v)] = savedOrigins[size_t(v)];
               heldBack[size_t(v)] = 1;
             }
       }
@@ -147,31 +182,17 @@ ProcessedSurface processSurface(const TriangleMesh& input, const SurfaceProcessi
     }
   }
 
-  // Every vertex onto its closest point of the input, and where that is. Vertex indices are
-  // compact (collect_garbage), in the order CGAL keeps them.
-  std::vector<uint32_t> index(m.number_of_vertices() + m.number_of_removed_vertices(), 0);
-  for (SurfaceMesh::Vertex_index v : m.vertices()) {
-    const auto [q, it] = tree.closest_point_and_primitive(m.point(v));
-    const uint32_t t = uint32_t(it - triangles.cbegin());
-    const glm::uvec3& f = input.triangles[t];
-    const glm::dvec3 a = input.positions[f.x], b = input.positions[f.y], c = input.positions[f.z];
-    SurfacePoint sp{t, barycentricWeights(toGlm(q), a, b, c)};
-    index[size_t(v)] = uint32_t(out.surface.positions.size());
-    const glm::dvec3 p = a * sp.weights.x + b * sp.weights.y + c * sp.weights.z;
-    out.surface.positions.push_back(p);
-    out.origins.push_back(sp);
-    m.point(v) = Point(p.x, p.y, p.z);
-  }
-  // Marching tets' surfaces are free of self-intersections by construction (one planar
-  // piece per tet); any the result has came from remeshing (smoothing undoes its own).
-  std::vector<std::pair<SurfaceMesh::Face_index, SurfaceMesh::Face_index>> intersecting;
-  PMP::self_intersections(faces(m), m, std::back_inserter(intersecting));
-  out.selfIntersections = intersecting.size();
+  // Marching tets' surfaces of a valid tet mesh are free of self-intersections (one planar
+  // piece per tet); new ones come from remeshing (smoothing undoes its own).
+  out.selfIntersections = intersectingPairs(m).size();
+  out.surface.positions.reserve(m.number_of_vertices());
+  for (SurfaceMesh::Vertex_index v : m.vertices()) out.surface.positions.push_back(toGlm(m.point(v)));
+  out.origins = std::move(origins);
   out.surface.triangles.reserve(m.number_of_faces());
   for (SurfaceMesh::Face_index f : m.faces()) {
     glm::uvec3 tri;
     int k = 0;
-    for (SurfaceMesh::Vertex_index v : CGAL::vertices_around_face(m.halfedge(f), m)) tri[k++] = index[size_t(v)];
+    for (SurfaceMesh::Vertex_index v : CGAL::vertices_around_face(m.halfedge(f), m)) tri[k++] = uint32_t(v);
     out.surface.triangles.push_back(tri);
   }
   return out;

@@ -10,7 +10,7 @@
 // topology (no operation changes the Euler characteristic or opens a closed surface) and
 // its orientation. Boundary edges of an open surface are split but never collapsed, flipped
 // or moved: the boundary curve stays the same polyline, refined. Smoothing moves that make
-// the surface intersect itself are undone. Serial and free of random choices: the same input
+// the surface intersect itself (where it did not before) are undone. Serial and free of random choices: the same input
 // gives the same output, bit for bit.
 #include <cstdint>
 #include <string>
@@ -54,7 +54,8 @@ struct ProcessedSurface {
   unsigned smoothIterationsDone = 0;  // fewer than asked when smoothStopped
   bool smoothStopped = false;         // an iteration could not be kept free of self-intersections
   uint64_t heldBackVertices = 0;      // summed over the iterations: moves undone, as they folded the surface
-  uint64_t selfIntersections = 0;     // pairs of triangles of the result that intersect (0 expected)
+  uint64_t inputSelfIntersections = 0;  // pairs of triangles of the input that intersect
+  uint64_t selfIntersections = 0;       // the same of the result
 };
 
 // input: a consistently oriented 2-manifold (closed or with boundary), e.g. marching tets'
