@@ -173,6 +173,10 @@ void runExtract(const ExtractArgs& args) {
     report.heldBackVertices = processed.heldBackVertices;
     report.selfIntersections = processed.selfIntersections;
     report.inputSelfIntersections = processed.inputSelfIntersections;
+    report.remeshSeconds = processed.remeshSeconds;
+    report.projectSeconds = processed.projectSeconds;
+    report.smoothSeconds = processed.smoothSeconds;
+    report.checkSeconds = processed.checkSeconds;
     surface = std::move(out);
     processSeconds = stage.seconds();
   }
@@ -276,7 +280,12 @@ void runExtract(const ExtractArgs& args) {
                          {"max_angle_before", isoSt.maxAngle},
                          {"angle_deviation_before", isoSt.angleDeviation},
                          {"mean_edge_length_before", isoSt.meanEdgeLength},
-                         {"area_before", isoSt.area}};
+                         {"area_before", isoSt.area},
+                         {"seconds",
+                          {{"remesh", report.remeshSeconds},
+                           {"project", report.projectSeconds},
+                           {"smooth", report.smoothSeconds},
+                           {"self_intersection_tests", report.checkSeconds}}}};
     std::printf("%s\n", j.dump().c_str());
   } else if (!args.quiet) {
     std::printf("isosurface %g of '%s': %llu vertices, %llu triangles (%llu crossed tets, %llu degenerate dropped)\n",

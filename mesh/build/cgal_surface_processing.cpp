@@ -20,6 +20,7 @@
 #include <set>
 
 #include "core/error.h"
+#include "core/timer.h"
 
 namespace photic {
 
@@ -100,12 +101,20 @@ ProcessedSurface processSurface(const TriangleMesh& input, const SurfaceProcessi
   tree.accelerate_distance_queries();
 
   ProcessedSurface out;
-  out.inputSelfIntersections = intersectingPairs(m).size();
+  auto checked = [&out](const SurfaceMesh& mesh) {
+    Timer timer;
+    std::vector<FacePair> pairs = intersectingPairs(mesh);
+    out.checkSeconds += timer.seconds();
+    return pairs;
+  };
+  out.inputSelfIntersections = checked(m).size();
+  Timer timer;
   if (options.remeshEdgeLength > 0) {
     // Boundary edges count as constrained: split, never collapsed, flipped or moved.
     PMP::isotropic_remeshing(faces(m), options.remeshEdgeLength, m,
                              CGAL::parameters::number_of_iterations(options.remeshIterations).collapse_constraints(false));
     m.collect_garbage();
+    out.remeshSeconds = timer.seconds();
   }
   if (options.smoothIterations > 0) {
     // The smoother's angles are undefined on triangles without area; CGAL's repair collapses
@@ -131,7 +140,9 @@ ProcessedSurface processSurface(const TriangleMesh& input, const SurfaceProcessi
     m.point(v) = Point(p.x, p.y, p.z);
     origins[size_t(v)] = sp;
   };
+  timer.reset();
   for (SurfaceMesh::Vertex_index v : m.vertices()) project(v);
+  out.projectSeconds = timer.seconds();
 
   if (options.smoothIterations > 0) {
     // One iteration at a time, each projected onto the input (not onto the previous
@@ -139,11 +150,12 @@ ProcessedSurface processSurface(const TriangleMesh& input, const SurfaceProcessi
     // did not before (angle smoothing can fold marching tets' slivers over), the vertices of
     // those triangles go back to where they were, until no new intersection is left; when
     // that takes too many rounds, the whole iteration is undone and the smoothing stops.
-    const std::vector<FacePair> before = intersectingPairs(m);
+    const std::vector<FacePair> before = checked(m);
     const std::set<FacePair> allowed(before.begin(), before.end());
     std::vector<Point> savedPoints;
     std::vector<SurfacePoint> savedOrigins;
     for (unsigned i = 0; i < options.smoothIterations && !out.smoothStopped; ++i) {
+      timer.reset();
       savedPoints.assign(m.points().begin(), m.points().end());
       savedOrigins = origins;
       if (options.smoothMethod == SmoothMethod::Angle)
@@ -156,9 +168,10 @@ ProcessedSurface processSurface(const TriangleMesh& input, const SurfaceProcessi
       else
         PMP::tangential_relaxation(vertices(m), m, CGAL::parameters::number_of_iterations(1));
       for (SurfaceMesh::Vertex_index v : m.vertices()) project(v);
+      out.smoothSeconds += timer.seconds();
       std::vector<uint8_t> heldBack(m.number_of_vertices(), 0);
       for (int round = 0;; ++round) {
-        std::vector<FacePair> pairs = intersectingPairs(m);
+        std::vector<FacePair> pairs = checked(m);
         pairs.erase(std::remove_if(pairs.begin(), pairs.end(), [&](const FacePair& p) { return allowed.count(p) > 0; }),
                     pairs.end());
         if (pairs.empty()) break;
@@ -184,7 +197,7 @@ ProcessedSurface processSurface(const TriangleMesh& input, const SurfaceProcessi
 
   // Marching tets' surfaces of a valid tet mesh are free of self-intersections (one planar
   // piece per tet); new ones come from remeshing (smoothing undoes its own).
-  out.selfIntersections = intersectingPairs(m).size();
+  out.selfIntersections = checked(m).size();
   out.surface.positions.reserve(m.number_of_vertices());
   for (SurfaceMesh::Vertex_index v : m.vertices()) out.surface.positions.push_back(toGlm(m.point(v)));
   out.origins = std::move(origins);

@@ -56,6 +56,9 @@ struct ProcessedSurface {
   uint64_t heldBackVertices = 0;      // summed over the iterations: moves undone, as they folded the surface
   uint64_t inputSelfIntersections = 0;  // pairs of triangles of the input that intersect
   uint64_t selfIntersections = 0;       // the same of the result
+  // Wall-clock seconds: isotropic remeshing; the closest points on the input after it;
+  // smoothing (with its projections); the self-intersection tests (before, during, after).
+  double remeshSeconds = 0, projectSeconds = 0, smoothSeconds = 0, checkSeconds = 0;
 };
 
 // input: a consistently oriented 2-manifold (closed or with boundary), e.g. marching tets'
