@@ -135,7 +135,8 @@ void runExtract(const ExtractArgs& args) {
   Timer stage;
   const NormalSource normals = args.normals == "mesh" ? NormalSource::Mesh : NormalSource::Gradient;
   std::vector<glm::dvec3> isoGradients;
-  TriangleMesh surface = marchingTets(mesh, field, gradients, iso, normals, &isoStats, process ? &isoGradients : nullptr);
+  TriangleMesh surface =
+      marchingTets(mesh, field, gradients, iso, normals, &isoStats, process ? &isoGradients : nullptr);
   const double isoSeconds = stage.seconds();
   const SurfaceStats isoSt = surfaceStats(surface);
 
@@ -144,7 +145,7 @@ void runExtract(const ExtractArgs& args) {
   // old surface (the same values the ray caster blends there), or the new mesh's own.
   SurfaceProcessing processing;
   double processSeconds = 0;
-  ProcessedSurface report;  // its counts (the surface itself moves into `surface`)
+  ProcessedSurface report;  // what processSurface did (its surface moves into `surface`)
   if (process) {
     stage.reset();
     if (remesh.enabled) {
@@ -154,35 +155,27 @@ void runExtract(const ExtractArgs& args) {
       const double estimate = isoSt.area / (processing.remeshEdgeLength * processing.remeshEdgeLength * 0.4330127);
       if (estimate > 5e7) {
         char buf[200];
-        std::snprintf(buf, sizeof buf, "--remesh %s: an edge length of %g would make about %.3g triangles (at most 5e7)",
+        std::snprintf(buf, sizeof buf,
+                      "--remesh %s: an edge length of %g would make about %.3g triangles (at most 5e7)",
                       args.remesh.c_str(), processing.remeshEdgeLength, estimate);
         throw InputError(buf);
       }
     }
     processing.smoothIterations = smoothIterations;
     processing.smoothMethod = args.smoothMethod == "angle" ? SmoothMethod::Angle : SmoothMethod::Tangential;
-    ProcessedSurface processed = processSurface(surface, processing, mesh.source);
-    TriangleMesh& out = processed.surface;
+    report = processSurface(surface, processing, mesh.source);
+    TriangleMesh& out = report.surface;
     out.values.assign(out.vertexCount(), iso);
     out.normals = normals == NormalSource::Gradient
-                      ? gradientNormals(out, resampleOnInput(isoGradients, surface, processed.origins))
+                      ? gradientNormals(out, resampleOnInput(isoGradients, surface, report.origins))
                       : areaWeightedNormals(out);
-    report.degenerateRemoved = processed.degenerateRemoved;
-    report.smoothIterationsDone = processed.smoothIterationsDone;
-    report.smoothStopped = processed.smoothStopped;
-    report.heldBackVertices = processed.heldBackVertices;
-    report.selfIntersections = processed.selfIntersections;
-    report.inputSelfIntersections = processed.inputSelfIntersections;
-    report.remeshSeconds = processed.remeshSeconds;
-    report.projectSeconds = processed.projectSeconds;
-    report.smoothSeconds = processed.smoothSeconds;
-    report.checkSeconds = processed.checkSeconds;
     surface = std::move(out);
+    report.origins.clear();
     processSeconds = stage.seconds();
   }
   const SurfaceStats st = process ? surfaceStats(surface) : isoSt;
-  if (st.euler() != isoSt.euler() || (st.boundaryEdges == 0) != (isoSt.boundaryEdges == 0) ||
-      st.nonManifoldEdges != 0 || st.misorientedEdges != 0)
+  if (process && (st.euler() != isoSt.euler() || (st.boundaryEdges == 0) != (isoSt.boundaryEdges == 0) ||
+                  st.nonManifoldEdges != 0 || st.misorientedEdges != 0))
     throw Error("surface processing changed the topology: Euler characteristic " + std::to_string(isoSt.euler()) +
                 " -> " + std::to_string(st.euler()) + ", boundary edges " + std::to_string(isoSt.boundaryEdges) +
                 " -> " + std::to_string(st.boundaryEdges));
@@ -305,7 +298,8 @@ void runExtract(const ExtractArgs& args) {
       }
       if (processing.smoothIterations) {
         if (report.smoothStopped)
-          std::snprintf(buf, sizeof buf, "smoothed (%s, %u of %u iterations: the next folded the surface)",
+          std::snprintf(buf, sizeof buf,
+                        "smoothed (%s, %u of %u iterations: the next folded the surface beyond undoing)",
                         args.smoothMethod.c_str(), report.smoothIterationsDone, processing.smoothIterations);
         else
           std::snprintf(buf, sizeof buf, "smoothed (%s, %u iterations)", args.smoothMethod.c_str(),
