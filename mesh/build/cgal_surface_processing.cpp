@@ -111,8 +111,9 @@ ProcessedSurface processSurface(const TriangleMesh& input, const SurfaceProcessi
   Timer timer;
   if (options.remeshEdgeLength > 0) {
     // Boundary edges count as constrained: split, never collapsed, flipped or moved.
-    PMP::isotropic_remeshing(faces(m), options.remeshEdgeLength, m,
-                             CGAL::parameters::number_of_iterations(options.remeshIterations).collapse_constraints(false));
+    PMP::isotropic_remeshing(
+        faces(m), options.remeshEdgeLength, m,
+        CGAL::parameters::number_of_iterations(options.remeshIterations).collapse_constraints(false));
     m.collect_garbage();
     out.remeshSeconds = timer.seconds();
   }

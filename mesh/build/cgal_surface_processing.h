@@ -10,8 +10,8 @@
 // topology (no operation changes the Euler characteristic or opens a closed surface) and
 // its orientation. Boundary edges of an open surface are split but never collapsed, flipped
 // or moved: the boundary curve stays the same polyline, refined. Smoothing moves that make
-// the surface intersect itself (where it did not before) are undone. Serial and free of random choices: the same input
-// gives the same output, bit for bit.
+// the surface intersect itself (where it did not before) are undone. Serial and free of
+// random choices: the same input gives the same output, bit for bit.
 #include <cstdint>
 #include <string>
 #include <vector>

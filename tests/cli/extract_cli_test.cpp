@@ -64,7 +64,8 @@ TEST(ExtractCli, RemeshAndSmoothKeepTheTopologyAndAreDeterministic) {
   const auto p = nlohmann::json::parse(plain.out);
   EXPECT_FALSE(p.contains("processing"));
   EXPECT_LT(p["min_angle"].get<double>(), 5.0);  // marching tets' slivers
-  const std::string args = "extract --scene " + scene + " --remesh auto --smooth 3 --lines " + dir + "/l.obj --json -o " + dir;
+  const std::string args =
+      "extract --scene " + scene + " --remesh auto --smooth 3 --lines " + dir + "/l.obj --json -o " + dir;
   auto r = test::runPhotic(args + "/a.ply");
   ASSERT_EQ(r.exitCode, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
