@@ -546,7 +546,7 @@ def summarize(entry):
         "render_before_vtk_s": med([r["times"]["render"] for r in before]),
         "render_after_vtk_s": med([r["times"]["render"] for r in after]),
         "load_s": med([r["times"]["load"] for r in allp]),
-        "prepare_s": med([sum(r["times"].get(k, 0) for k in ("gradients", "embree", "table")) for r in allp]),
+        "prepare_s": med([sum(r["times"].get(k, 0) for k in ("gradients", "embree", "table", "region")) for r in allp]),
         "total_s": med([r["times"]["total"] for r in allp]),
         "wall_s": med([r["wall_s"] for r in allp]), "threads": allp[0]["threads"]})
     ph = entry["photic"]

@@ -191,6 +191,7 @@ void runBench(const BenchArgs& args) {
                                  {"gradients", t.gradients},
                                  {"table", t.table},
                                  {"embree", t.embree},
+                                 {"region", t.region},
                                  {"first_ray", t.firstRay}}},
                                {"tets", v.prepared->mesh.tetCount()},
                                {"bytes_per_tet", v.prepared->bytesPerTet()},
@@ -212,14 +213,14 @@ void runBench(const BenchArgs& args) {
                   v["render"]["min"].get<double>(), v["render"]["max"].get<double>(),
                   v["cell_steps_per_second_per_thread"].get<double>() / 1e6, v["ratio"].get<double>(),
                   v["cell_steps_per_cpu_second"].get<double>() / 1e6);
-    std::printf("%-16s %9s %9s %9s %9s %10s %14s %10s\n", "stages (s)", "load", "gradients", "table", "embree",
-                "first ray", "per M tets", "bytes/tet");
+    std::printf("%-16s %9s %9s %9s %9s %9s %10s %14s %10s\n", "stages (s)", "load", "gradients", "table", "embree",
+                "region", "first ray", "per M tets", "bytes/tet");
     for (const auto& v : out["variants"]) {
       const auto& st = v["stages"];
       const double mt = v["tets"].get<double>() / 1e6;
-      std::printf("%-16s %9.3f %9.3f %9.3f %9.3f %10.3f %14.3f %10.1f\n", v["name"].get<std::string>().c_str(),
+      std::printf("%-16s %9.3f %9.3f %9.3f %9.3f %9.3f %10.3f %14.3f %10.1f\n", v["name"].get<std::string>().c_str(),
                   st["load"].get<double>(), st["gradients"].get<double>(), st["table"].get<double>(),
-                  st["embree"].get<double>(), st["first_ray"].get<double>(),
+                  st["embree"].get<double>(), st["region"].get<double>(), st["first_ray"].get<double>(),
                   mt > 0 ? st["first_ray"].get<double>() / mt : 0.0, v["bytes_per_tet"].get<double>());
     }
     std::printf("resident    %.0f MB in all, %.1f bytes per tet (the process: binary, libraries, frames)\n", rss / 1e6,

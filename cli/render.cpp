@@ -94,6 +94,7 @@ void runRender(const RenderArgs& args) {
                           {"gradients", times.gradients},
                           {"table", times.table},
                           {"embree", times.embree},
+                          {"region", times.region},
                           {"first_ray", times.firstRay},
                           {"render", stats.seconds},
                           {"write", writeSeconds},
@@ -113,8 +114,9 @@ void runRender(const RenderArgs& args) {
                   (unsigned long long)stats.pel.locates,
                   stats.pel.locates ? double(stats.pel.locateSteps) / double(stats.pel.locates) : 0.0,
                   (unsigned long long)stats.pel.outside);
-    std::printf("times       load %.3f s, gradients %.3f s, table %.3f s, embree %.3f s, render %.3f s, write %.3f s\n",
-                times.load, times.gradients, times.table, times.embree, stats.seconds, writeSeconds);
+    std::printf("times       load %.3f s, gradients %.3f s, table %.3f s, embree %.3f s, region %.3f s, render %.3f s, "
+                "write %.3f s\n",
+                times.load, times.gradients, times.table, times.embree, times.region, stats.seconds, writeSeconds);
   } else if (!args.quiet) {
     std::printf("wrote %s (%dx%d) in %.2f s\n", output.c_str(), camera.width(), camera.height(), total.seconds());
   }

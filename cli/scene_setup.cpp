@@ -108,6 +108,11 @@ std::unique_ptr<PreparedScene> prepareScene(const SceneDesc& scene) {
   stage.reset();
   p->renderer = std::make_unique<Renderer>(p->mesh, p->gradients, p->field, *p->pre);
   p->times.embree = stage.seconds();
+  stage.reset();
+  // Empty-space skipping's region for the scene as given: built here rather than in the first
+  // frame, like the table (frames with another TF or isovalues build their own).
+  p->renderer->walkRegion(makeRenderSettings(scene, p->mesh.normalization));
+  p->times.region = stage.seconds();
   // The barycentric matrices and insphere radii (40 bytes per tet) stay: the photic
   // extremum line test locates points and sizes its stencils with them.
   p->times.firstRay = all.seconds();

@@ -38,6 +38,7 @@ void reportStepCap(const RenderStats& stats, const std::string& where);
 
 struct StageSeconds {
   double load = 0, gradients = 0, table = 0, embree = 0;
+  double region = 0;  // the walked part for the scene's TF and isovalues (Renderer::walkRegion)
   double firstRay = 0;  // from opening the mesh to the renderer being ready for the first ray
 };
 

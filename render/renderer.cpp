@@ -519,6 +519,14 @@ Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStat
   return frame;
 }
 
+uint64_t Renderer::ownBytes() const {
+  uint64_t bytes = cells_.capacity() * sizeof(WalkCell) + vertices_.capacity() * sizeof(glm::vec4);
+  std::lock_guard<std::mutex> lock(regionMutex_);
+  for (const auto& [key, region] : regions_)
+    if (region) bytes += region->walkBits.capacity() * sizeof(uint32_t) + region->entry->bytes();
+  return bytes;
+}
+
 namespace {
 // Layers of skippable tets next to the walked ones that are walked anyway (walkRegion()).
 constexpr int kSkipMargin = 4;

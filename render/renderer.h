@@ -144,8 +144,9 @@ class Renderer {
   // The region a frame with these settings walks; null when there is nothing worth skipping
   // (skipEmpty off, or fewer than 10 % of the tets could be skipped).
   std::shared_ptr<const WalkRegion> walkRegion(const RenderSettings& settings) const;
-  // Bytes of the renderer's own arrays: the walk's per-tet records and per-vertex copy.
-  uint64_t ownBytes() const { return cells_.capacity() * sizeof(WalkCell) + vertices_.capacity() * sizeof(glm::vec4); }
+  // Bytes of the renderer's own arrays: the walk's per-tet records and per-vertex copy, and
+  // the walk regions kept (their bits and Embree scenes).
+  uint64_t ownBytes() const;
   const TetMesh& mesh() const { return mesh_; }
 
  private:
