@@ -427,7 +427,7 @@ void Renderer::traceRay(const Ray& ray, float tStart, const RenderSettings& s, c
 void Renderer::dispatch(const Ray& ray, float tStart, const RenderSettings& s, const View& view,
                         const WalkRegion* region, PixelOut& out, RenderStats& stats, std::vector<TraceStep>* log) const {
   const bool iso = !s.isosurfaces.empty();
-  const bool volume = s.volume && s.style != RenderStyle::Lines;
+  const bool volume = s.drawsVolume();
   if (log) {
     traceRay<true, true, true>(ray, tStart, s, view, region, out, stats, log);
   } else if (volume && iso) {
@@ -536,7 +536,7 @@ std::shared_ptr<const Renderer::WalkRegion> Renderer::walkRegion(const RenderSet
   if (!s.skipEmpty) return nullptr;
   // What the region depends on: whether the volume is drawn, the attenuation of the transfer
   // function (its control points), and the isovalues.
-  const bool volume = s.volume && s.style != RenderStyle::Lines;
+  const bool volume = s.drawsVolume();
   const TransferFunction& tf = pre_.transferFunction();
   std::string key(volume ? "v" : "-");
   auto addFloat = [&key](float f) { key.append(reinterpret_cast<const char*>(&f), sizeof f); };

@@ -55,6 +55,8 @@ struct RenderSettings {
   int tileSize = 16;
   int maxSteps = 1 << 20;
   bool skipEmpty = true;  // empty-space skipping (Renderer::WalkRegion)
+  // Whether the volume is integrated: the lines style draws only lines on the paper.
+  bool drawsVolume() const { return volume && style != RenderStyle::Lines; }
 };
 constexpr int kMaxIsosurfaces = 32;
 
