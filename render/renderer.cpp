@@ -308,13 +308,21 @@ void Renderer::traceRay(const Ray& ray, float tStart, const RenderSettings& s, c
       signs |= int(positive) << k;
     }
     // Exit face (v, x, y), outward, x = r[which+1], y = r[which], and the ring vertex it lacks
-    // r[which+2] (indices mod 3), chosen by the three signs through a table (the signs are
-    // random along a ray: no branches):
+    // r[which+2] (indices mod 3), chosen by the three signs with a branch (a jump table), not
+    // a table lookup: neighbouring rays of a tile cross the same cells in the same order, so
+    // the branch predictor learns the path, and a predicted exit face lets the next cell's
+    // loads start before this cell's products are done (the lookup made them wait: 16 %
+    // slower, docs/performance.md). Likewise the vertex and face selections below branch.
     //   case 0: (v, r1, r0) when v->r1 positive and v->r0 not;
     //   case 1: (v, r2, r1) when v->r2 positive and v->r1 not;
     //   case 2: (v, r0, r2) when v->r0 positive and v->r2 not.
-    static constexpr int8_t kCase[8] = {-1, 2, 0, 2, 1, 1, 0, -1};
-    int which = kCase[signs];
+    int which;
+    switch (signs) {
+      case 2: case 6: which = 0; break;
+      case 4: case 5: which = 1; break;
+      case 1: case 3: which = 2; break;
+      default: which = -1;
+    }
     if (which < 0) {
       // All three on one side: a ray exactly through a vertex or along an edge, where the
       // tie rule cannot decide. Take the face the ray passes most inside of.
