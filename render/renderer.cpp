@@ -10,6 +10,16 @@
 #include "core/error.h"
 #include "core/timer.h"
 
+// The walk is compiled for the x86-64 baseline and for x86-64-v3 (AVX2) and -v4 (AVX-512),
+// and the loader picks the one the CPU runs (an ifunc): the same binary everywhere, 4-5 %
+// fewer CPU-seconds on torus64 where AVX is there (docs/performance.md). The file is built
+// with -ffp-contract=off, so no clone uses FMA and all give the same bits.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__)
+#define PHOTIC_WALK_CLONES __attribute__((target_clones("default", "arch=x86-64-v3", "arch=x86-64-v4")))
+#else
+#define PHOTIC_WALK_CLONES
+#endif
+
 namespace photic {
 
 void RenderStats::add(const RenderStats& o) {
@@ -240,7 +250,7 @@ void Renderer::isoHit(const RenderSettings& s, const View& view, const IsoHit& h
 }
 
 template <bool kVolume, bool kIso, bool kLog, bool kChords>
-void Renderer::traceRay(const Ray& ray, float tStart, const RenderSettings& s, const View& view,
+PHOTIC_WALK_CLONES void Renderer::traceRay(const Ray& ray, float tStart, const RenderSettings& s, const View& view,
                         const WalkRegion* region, PixelOut& out, RenderStats& stats, std::vector<TraceStep>* log) const {
   const int isoCount = static_cast<int>(s.isosurfaces.size());
   const EntryScene& entry = region ? *region->entry : entry_;
