@@ -194,13 +194,13 @@ PreIntegrator::PreIntegrator(TransferFunction tf, int tableSize) : tf_(std::move
   const float inf = std::numeric_limits<float>::infinity();
   pieces_.assign(pts.size() + 1, Piece{});
   pieces_.front() = Piece{-inf, pts.front().value, pts.front().value, 0.0f, pts.front().attenuation, 0.0f,
-                          pts.front().color, glm::vec3(0.0f)};
+                          pts.front().color, glm::vec3(0.0f), pts.front().attenuation == 0.0f};
   pieces_.back() = Piece{pts.back().value, inf, pts.back().value, 0.0f, pts.back().attenuation, 0.0f,
-                         pts.back().color, glm::vec3(0.0f)};
+                         pts.back().color, glm::vec3(0.0f), pts.back().attenuation == 0.0f};
   for (size_t i = 1; i < pts.size(); ++i) {
     const TfPoint &p0 = pts[i - 1], &p1 = pts[i];
     pieces_[i] = Piece{p0.value, p1.value, p0.value, invSpan_[i], p0.attenuation, p1.attenuation - p0.attenuation,
-                       p0.color, p1.color - p0.color};
+                       p0.color, p1.color - p0.color, p0.attenuation == 0.0f && p1.attenuation == 0.0f};
   }
   constexpr int kBuckets = 1024;
   bucketLo_ = pts.front().value;

@@ -92,6 +92,7 @@ class PreIntegrator {
     float base, inv;           // C and tau are linear in u = (s - base) * inv
     float tau0, dtau;          // tau = tau0 + u dtau
     glm::vec3 c0, dc;          // C = c0 + u dc
+    bool transparent;          // tau = 0 all over the piece: the segment adds nothing
   };
   // pieces_[i] for 0 <= i <= n: piece i between points i-1 and i; pieces 0 and n are the
   // constant ends below the first and above the last point (inv = 0).
@@ -125,6 +126,14 @@ inline float thinPsi(float a, float b) {
   const float p2 = 1.0f / 15.0f - b * (29.0f / 1680.0f);
   return p0 + a * (p1 + a * (p2 - a * (1.0f / 105.0f)));
 }
+// Thinner pieces (the usual cell of a fine mesh): the same series to second order. The third-
+// order terms dropped sum to at most max(a, b)^3 / 24 (their coefficients 1/105 + 29/1680 +
+// 1/84 + 1/336 = 1/24), below 6.6e-7 for max(a, b) < kThinnerPiece; alpha = 1 - exp(-x) to
+// third order, x^4 / 24 < 1.7e-8.
+constexpr float kThinnerPiece = 0.025f;
+inline float thinnerPsi(float a, float b) {
+  return 1.0f + b * (-1.0f / 6.0f + b * (1.0f / 40.0f)) + a * (-1.0f / 3.0f + b * (3.0f / 40.0f) + a * (1.0f / 15.0f));
+}
 }  // namespace detail
 
 inline int PreIntegrator::upperBound(float s) const {
@@ -148,19 +157,26 @@ inline int PreIntegrator::upperBound(float s) const {
 // the series above; everything else goes to segmentGeneral(). Both give the same integral.
 [[gnu::always_inline]] inline bool PreIntegrator::thinSegment(const Piece& p, float sf, float sb, float length,
                                                                 glm::vec4& out) const {
+  if (p.transparent) {
+    out = glm::vec4(0.0f);
+    return true;
+  }
   const float uf = (sf - p.base) * p.inv, ub = (sb - p.base) * p.inv;
   const float tauF = p.tau0 + uf * p.dtau;
   const float tauB = p.tau0 + ub * p.dtau;
   const float a = tauF * length, b = tauB * length;
-  if (a == 0.0f && b == 0.0f) {  // a transparent piece
-    out = glm::vec4(0.0f);
-    return true;
-  }
   if (!(a < detail::kThinPiece && b < detail::kThinPiece)) return false;
   const float x = 0.5f * (a + b);
-  const float alpha = x * (1.0f - x * (0.5f - x * (1.0f / 6.0f - x * (1.0f / 24.0f - x * (1.0f / 120.0f)))));
+  float alpha, psi;
+  if (a < detail::kThinnerPiece && b < detail::kThinnerPiece) {  // the same for every cell of a fine mesh
+    alpha = x * (1.0f - x * (0.5f - x * (1.0f / 6.0f)));
+    psi = detail::thinnerPsi(a, b);
+  } else {
+    alpha = x * (1.0f - x * (0.5f - x * (1.0f / 6.0f - x * (1.0f / 24.0f - x * (1.0f / 120.0f)))));
+    psi = detail::thinPsi(a, b);
+  }
   const float zeta = 1.0f - alpha;
-  const float psi = std::min(std::max(detail::thinPsi(a, b), zeta), 1.0f);
+  psi = std::min(std::max(psi, zeta), 1.0f);
   // cf (1 - psi) + cb (psi - zeta) with cf, cb = c0 + u dc, and 1 - zeta = alpha.
   out = glm::vec4(p.c0 * alpha + p.dc * (uf * (1.0f - psi) + ub * (psi - zeta)), alpha);
   return true;
