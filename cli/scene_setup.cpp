@@ -2,6 +2,8 @@
 
 #include "cli/commands.h"
 
+#include <malloc.h>
+
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
@@ -113,8 +115,15 @@ std::unique_ptr<PreparedScene> prepareScene(const SceneDesc& scene) {
   // frame, like the table (frames with another TF or isovalues build their own).
   p->renderer->walkRegion(makeRenderSettings(scene, p->mesh.normalization));
   p->times.region = stage.seconds();
-  // The barycentric matrices and insphere radii (40 bytes per tet) stay: the photic
-  // extremum line test locates points and sizes its stencils with them.
+  // What rendering no longer reads: the mesh's tets and neighbours (the renderer's walk records
+  // hold both; 32 bytes per tet) and the per-tet gradients (12; the vertex gradients are made).
+  // The barycentric matrices and insphere radii (40 bytes per tet) stay: the photic extremum
+  // line test locates points and sizes its stencils with them.
+  p->mesh.releaseTopology();
+  std::vector<glm::vec3>().swap(p->gradients.tetGradient);
+  // Give what loading and these releases freed back to the system: glibc keeps freed heap
+  // pages resident otherwise (the parser's buffers, the raw mesh), hundreds of MB on a big mesh.
+  malloc_trim(0);
   p->times.firstRay = all.seconds();
   return p;
 }

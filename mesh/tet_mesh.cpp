@@ -52,6 +52,12 @@ double det3(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c) { ret
 
 }  // namespace
 
+void TetMesh::releaseTopology() {
+  releasedTetCount_ = tetCount();
+  std::vector<glm::uvec4>().swap(tets);
+  std::vector<uint32_t>().swap(neighbors);
+}
+
 int TetMesh::findField(const std::string& name) const {
   for (size_t i = 0; i < fields.size(); ++i)
     if (fields[i].name == name) return static_cast<int>(i);
@@ -347,8 +353,13 @@ FieldGradients computeGradients(const TetMesh& mesh, int field) {
 MemoryFootprint renderFootprint(const TetMesh& mesh) {
   const uint64_t m = mesh.tetCount(), n = mesh.vertexCount();
   MemoryFootprint f;
-  f.totalBytes = m * (sizeof(glm::uvec4) + 4 * sizeof(uint32_t) + sizeof(glm::mat3) + sizeof(float) + sizeof(glm::vec3)) +
-                 n * (sizeof(glm::vec3) + sizeof(float) + sizeof(glm::vec3) + sizeof(glm::vec4)) +
+  // What stays while rendering (cli::prepareScene): per tet the walk record (4 vertex ids, 4
+  // neighbour codes; the mesh's own tets and neighbours are released), the barycentric matrix
+  // and the insphere radius; per vertex the position, one field, the Green-Gauss gradient, the
+  // walk's position-and-value and the line test's gradient-and-radius; per boundary face its
+  // code and Embree's triangle.
+  f.totalBytes = m * (2 * sizeof(glm::uvec4) + sizeof(glm::mat3) + sizeof(float)) +
+                 n * (sizeof(glm::vec3) + sizeof(float) + sizeof(glm::vec3) + 2 * sizeof(glm::vec4)) +
                  mesh.boundaryFaces.size() * (sizeof(uint32_t) + 3 * sizeof(uint32_t));
   f.bytesPerTet = m ? double(f.totalBytes) / double(m) : 0.0;
   return f;

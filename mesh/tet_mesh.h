@@ -77,7 +77,12 @@ class TetMesh {
   static TetMesh build(RawMesh raw);
 
   size_t vertexCount() const { return positions.size(); }
-  size_t tetCount() const { return tets.size(); }
+  size_t tetCount() const { return tets.empty() ? releasedTetCount_ : tets.size(); }
+
+  // Frees tets and neighbors (32 bytes per tet) once a Renderer holds its own copy of them (its
+  // walk records): for a mesh that is only rendered from then on. tetCount() keeps the count;
+  // the writers, the validation and the extraction need a mesh that still has them.
+  void releaseTopology();
 
   int findField(const std::string& name) const;
   // Index of the field named name, or 0 for "" (the first field). InputError listing the
@@ -109,6 +114,9 @@ class TetMesh {
 
   ValidationReport report;
   StageTimes times;
+
+ private:
+  size_t releasedTetCount_ = 0;
 };
 
 // The gradients of one field, in field units per unit-cube length.
@@ -123,11 +131,12 @@ struct FieldGradients {
 // vertices).
 FieldGradients computeGradients(const TetMesh& mesh, int field);
 
-// Bytes per tet of what the renderer keeps resident for one field: tets, neighbours,
-// barycentric matrices, insphere radii and tet gradients per tet (84); positions, the
-// field's values, vertex gradients and the walk's (position, value) copy per vertex (44);
-// boundary face codes and Embree's index buffer (16 per boundary face); shared out over the
-// tets. Embree's own BVH is not included (render --stats reports the entry scene).
+// Bytes per tet of what the renderer keeps resident for one field (cli::prepareScene releases
+// the rest): the walk record (vertex ids and neighbour codes), barycentric matrix and insphere
+// radius per tet (72); positions, the field's values, vertex gradients, the walk's (position,
+// value) and the line test's (gradient, radius) per vertex (60); boundary face codes and
+// Embree's index buffer (16 per boundary face); shared out over the tets. Embree's own BVH is
+// not included (render --stats reports the entry scene).
 struct MemoryFootprint {
   uint64_t totalBytes = 0;
   double bytesPerTet = 0;

@@ -42,7 +42,12 @@ void entryFilter(const RTCFilterFunctionNArguments* args) {
 
 EntryScene::EntryScene(const TetMesh& mesh) : EntryScene(mesh, mesh.boundaryFaces) {}
 
-EntryScene::EntryScene(const TetMesh& mesh, std::vector<uint32_t> faces) : impl_(new Impl) {
+EntryScene::EntryScene(const TetMesh& mesh, std::vector<uint32_t> faces)
+    : EntryScene(mesh.positions, mesh.tets.data(), 1, std::move(faces)) {}
+
+EntryScene::EntryScene(const std::vector<glm::vec3>& positions, const glm::uvec4* tetVertices, size_t stride,
+                       std::vector<uint32_t> faces)
+    : impl_(new Impl) {
   Timer timer;
   impl_->device = rtcNewDevice("verbose=0");
   if (!impl_->device) throw Error("cannot create an Embree device");
@@ -53,14 +58,14 @@ EntryScene::EntryScene(const TetMesh& mesh, std::vector<uint32_t> faces) : impl_
   std::sort(faces.begin(), faces.end());  // query() finds the face to skip by binary search
   const size_t nf = faces.size();
   // Compact vertex buffer of the boundary vertices only.
-  std::vector<uint32_t> remap(mesh.vertexCount(), kBoundary);
+  std::vector<uint32_t> remap(positions.size(), kBoundary);
   std::vector<uint32_t> used;
   impl_->faceCodes = std::move(faces);
   impl_->normals.resize(nf);
   std::vector<uint32_t> indices(3 * nf);
   for (size_t f = 0; f < nf; ++f) {
     uint32_t code = impl_->faceCodes[f];
-    const glm::uvec4& q = mesh.tets[codeTet(code)];
+    const glm::uvec4& q = tetVertices[stride * codeTet(code)];
     const auto& fv = kFaceVertices[codeFace(code)];
     for (int k = 0; k < 3; ++k) {
       uint32_t v = q[fv[k]];
@@ -70,7 +75,7 @@ EntryScene::EntryScene(const TetMesh& mesh, std::vector<uint32_t> faces) : impl_
       }
       indices[3 * f + k] = remap[v];
     }
-    glm::vec3 a = mesh.positions[q[fv[0]]], b = mesh.positions[q[fv[1]]], c = mesh.positions[q[fv[2]]];
+    glm::vec3 a = positions[q[fv[0]]], b = positions[q[fv[1]]], c = positions[q[fv[2]]];
     impl_->normals[f] = glm::cross(b - a, c - a);
   }
   if (nf > 0) {  // an empty scene (nothing to walk) needs no geometry: every query misses
@@ -78,9 +83,9 @@ EntryScene::EntryScene(const TetMesh& mesh, std::vector<uint32_t> faces) : impl_
     auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
                                                            3 * sizeof(float), used.size()));
     for (size_t i = 0; i < used.size(); ++i) {
-      vb[3 * i] = mesh.positions[used[i]].x;
-      vb[3 * i + 1] = mesh.positions[used[i]].y;
-      vb[3 * i + 2] = mesh.positions[used[i]].z;
+      vb[3 * i] = positions[used[i]].x;
+      vb[3 * i + 1] = positions[used[i]].y;
+      vb[3 * i + 2] = positions[used[i]].z;
     }
     auto* ib = static_cast<uint32_t*>(
         rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), nf));

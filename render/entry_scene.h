@@ -25,6 +25,10 @@ class EntryScene {
   // The same for a set of faces (sorted codes, each oriented out of its tet): the boundary of
   // a part of the mesh, e.g. the tets a frame must walk (Renderer's empty-space skipping).
   EntryScene(const TetMesh& mesh, std::vector<uint32_t> faces);
+  // The same from the tets' vertex ids at tetVertices[stride * t] (the Renderer's walk records,
+  // once the mesh has released its own, TetMesh::releaseTopology) and the vertex positions.
+  EntryScene(const std::vector<glm::vec3>& positions, const glm::uvec4* tetVertices, size_t stride,
+             std::vector<uint32_t> faces);
   ~EntryScene();
   EntryScene(const EntryScene&) = delete;
   EntryScene& operator=(const EntryScene&) = delete;

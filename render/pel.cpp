@@ -55,9 +55,7 @@ PelDetector::PelDetector(const TetMesh& mesh, const FieldGradients& gradients) :
 PelDetector::Step PelDetector::step(const glm::vec3& p, uint32_t& t, uint32_t& previous, glm::vec3& grad,
                                     float& radius) const {
   const glm::uvec4 q = cells_ ? cells_[2 * size_t(t)] : mesh_.tets[t];
-  auto neighbor = [&](int f) {
-    return cells_ ? cells_[2 * size_t(t) + 1][f] : mesh_.neighbors[faceCode(t, uint32_t(f))];
-  };
+  auto neighbor = [&](int f) { return neighborCode(t, f); };
   int face = 0;
   const glm::vec3 l = mesh_.barycentric[t] * (p - mesh_.positions[q[0]]);
   // A zero-volume tet has B = 0, so l = 0: only then is its radius read (one array less).
@@ -155,7 +153,7 @@ void PelDetector::buildStencil(const Sample& c, const PelSpec& spec, Stencil& st
   if (!(r > 0.0f)) {
     // A hit in a zero-volume tet: take the spacing of its largest neighbour.
     for (int f = 0; f < 4; ++f) {
-      const uint32_t nb = mesh_.neighbors[faceCode(c.tet, uint32_t(f))];
+      const uint32_t nb = neighborCode(c.tet, f);
       if (nb != kBoundary) r = std::max(r, mesh_.insphere[codeTet(nb)]);
     }
   }

@@ -171,6 +171,8 @@ Renderer::Renderer(const TetMesh& mesh, const FieldGradients& gradients, int fie
       pre_(preintegrator),
       entry_(mesh),
       pel_(mesh, gradients) {
+  if (mesh.tets.size() != mesh.tetCount())
+    throw Error("the renderer needs the mesh's tets and neighbours (this mesh has released them)");
   // Position and value side by side: one cache line per vertex the walk visits.
   vertices_.resize(mesh.vertexCount());
   for (size_t v = 0; v < vertices_.size(); ++v) vertices_[v] = glm::vec4(mesh.positions[v], scalar_[v]);
@@ -627,7 +629,9 @@ std::shared_ptr<const Renderer::WalkRegion> Renderer::walkRegion(const RenderSet
         if (nb == kBoundary || !region->walked(codeTet(nb))) faces.push_back(faceCode(t, f));
       }
     }
-    region->entry = std::make_unique<EntryScene>(mesh_, std::move(faces));
+    // From the walk records: the mesh may have released its own (TetMesh::releaseTopology).
+    region->entry = std::make_unique<EntryScene>(mesh_.positions, reinterpret_cast<const glm::uvec4*>(cells_.data()), 2,
+                                                 std::move(faces));
     region->buildSeconds = timer.seconds();
     result = region;
   }
@@ -661,7 +665,7 @@ float Renderer::boundaryT(const glm::vec3& origin, const glm::vec3& direction, u
 
 double Renderer::facePlaneT(const Ray& ray, uint32_t code) const {
   // In double: Embree's float t is itself off by a few ulps on grazing faces.
-  const glm::uvec4& q = mesh_.tets[codeTet(code)];
+  const glm::uvec4& q = cells_[codeTet(code)].vertex;
   const auto& fv = kFaceVertices[codeFace(code)];
   glm::dvec3 a(mesh_.positions[q[fv[0]]]), b(mesh_.positions[q[fv[1]]]), c(mesh_.positions[q[fv[2]]]);
   glm::dvec3 n = glm::cross(b - a, c - a);

@@ -67,6 +67,38 @@ TEST(BenchCli, TextOutputAndSizeFlag) {
     EXPECT_NE(r.out.find(word), std::string::npos) << word << "\n" << r.out;
 }
 
+// prepareScene releases the mesh's tets and neighbours and the per-tet gradients once the
+// renderer holds its walk records: a variant with another transfer function builds its walk
+// region (empty-space skipping, its own Embree scene) after that, from the records, and must
+// walk exactly what a render that built the region before the release walks.
+TEST(BenchCli, RegionBuiltAfterTheReleaseWalksTheSame) {
+  std::string dir = test::tempDir("bench_cli_release");
+  const std::string scene = test::writeTextFile(dir + "/scene.json", R"({
+    "mesh": {"grid": {"points": [20, 20, 20], "fields": ["sphere"]}},
+    "transfer_function": {"colormap": "viridis", "opacity": [[0.3, 0.0], [0.31, 2.0], [1.0, 2.0]]},
+    "image": {"width": 40, "height": 40}
+  })");
+  const std::string other = "transfer_function.opacity=[[-0.6, 2.0], [-0.2, 2.0], [-0.19, 0.0]]";
+  auto r = test::runPhotic("bench " + scene + " --json --runs 1 --warmup 0 --variant \"a: \" --variant \"b: " + other +
+                           "\"");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["variants"].size(), 2u);
+  const auto& b = j["variants"][1];
+  EXPECT_LE(b["bytes_per_tet"].get<double>(), 100.0);
+  EXPECT_EQ(b["step_cap_rays"].get<int>(), 0);
+  auto one = test::runPhotic("render " + scene + " -o " + dir + "/b.png --json --set \"" + other + "\"");
+  ASSERT_EQ(one.exitCode, 0) << one.err;
+  auto rj = nlohmann::json::parse(one.out);
+  for (const char* key : {"rays", "cell_steps", "entry_queries", "reentries"})
+    EXPECT_EQ(rj[key].get<long long>(), b[key].get<long long>()) << key;
+  // The region skips something (else the test would not reach the rebuilt region's scene).
+  auto all = test::runPhotic("render " + scene + " -o " + dir + "/c.png --json --set \"" + other +
+                             "\" --set render.skip_empty=false");
+  ASSERT_EQ(all.exitCode, 0) << all.err;
+  EXPECT_GT(nlohmann::json::parse(all.out)["cell_steps"].get<long long>(), b["cell_steps"].get<long long>());
+}
+
 TEST(BenchCli, BadVariantExits2BeforeAnyFrame) {
   std::string dir = test::tempDir("bench_cli3");
   std::string scene = writeBenchScene(dir);
