@@ -6,8 +6,8 @@ the re-render times, their ratios and the RMSE of each VTK image against photic'
 Run it through bench/run_vtk_compare.sh (installs what is missing, starts xvfb-run). Needs
 Debian's VTK bindings, so /usr/bin/python3, not the pyenv python3 on the PATH.
 
-  compare_vtk.py [--size N | WxH] [--runs R] [--mappers raycast,zsweep,pt]
-                 [--scenes torus64,oxygen_post,torso,torus64_dense|all] [--photic PATH] [--out DIR]
+  compare_vtk.py [--size N | WxH] [--runs R] [--mappers raycast,zsweep,pt] [--no-lines]
+                 [--scenes torus64,oxygen_post,torso,bluntfin,torus64_dense|all] [--photic PATH] [--out DIR]
 
 Sub-commands (used by the above, or by hand):
   compare_vtk.py gen-torus N OUT.off        64^3 torus grid, the field of photic's mesh.grid
@@ -51,16 +51,34 @@ MAPPER_NAMES = {
     "pt": "vtkProjectedTetrahedraMapper",
 }
 
-# name -> scene file (in bench/), where its mesh comes from, the .vtu both renderers read.
+# name -> scene file (in bench/), where its mesh comes from, the .vtu both renderers read, and
+# the isovalue of photic's two extra variants (an isosurface, then the same with its photic
+# extremum lines; VTK's volume mappers draw neither).
 # DEFAULT_SCENES run unless --scenes says otherwise; "all" adds torus64_dense (tau x 10).
 SCENES = {
-    "torus64": {"scene": "torus64_vtk.json", "source": ("torus", 64), "vtu": "torus64.vtu"},
-    "torus64_dense": {"scene": "torus64_dense_vtk.json", "source": ("torus", 64), "vtu": "torus64.vtu"},
+    "torus64": {"scene": "torus64_vtk.json", "source": ("torus", 64), "vtu": "torus64.vtu", "iso": 0.0},
+    "torus64_dense": {"scene": "torus64_dense_vtk.json", "source": ("torus", 64), "vtu": "torus64.vtu", "iso": 0.0},
     "oxygen_post": {"scene": "oxygen_post_vtk.json", "source": ("file", "oxygen_post/post.off"),
-                    "vtu": "oxygen_post.vtu"},
-    "torso": {"scene": "torso_vtk.json", "source": ("file", "torso/torso_laplace.off"), "vtu": "torso.vtu"},
+                    "vtu": "oxygen_post.vtu", "iso": 2.7},
+    "torso": {"scene": "torso_vtk.json", "source": ("file", "torso/torso_laplace.off"), "vtu": "torso.vtu",
+              "iso": 0.5},
+    "bluntfin": {"scene": "bluntfin_vtk.json", "source": ("file", "bluntfin/bluntfin.off"), "vtu": "bluntfin.vtu",
+                 "iso": 1.3},
 }
-DEFAULT_SCENES = "torus64,oxygen_post,torso"
+DEFAULT_SCENES = "torus64,oxygen_post,torso,bluntfin"
+# photic's variants: the scene as VTK renders it, then with a translucent isosurface, then with
+# its lines too. The last two are timed only (VTK has no picture to compare them with).
+VARIANTS = ["volume", "iso", "lines"]
+
+
+def variant_sets(spec, variant):
+    """The --set overrides of a photic variant."""
+    if variant == "volume":
+        return []
+    iso = {"value": spec["iso"], "color": [0.95, 0.85, 0.7], "opacity": 0.6,
+           "pel": {"enabled": variant == "lines"}}
+    # Shaded by a headlight (the benchmark scenes have no lights: the volume needs none).
+    return ["--set", "isosurfaces=" + json.dumps([iso]), "--set", 'lights=[{"type": "headlight"}]']
 
 
 # ----------------------------------------------------------------------------- scene files
@@ -393,16 +411,17 @@ def ensure_mesh(name, spec, photic, meshdir):
     return vtu
 
 
-def photic_runs(photic, scene, vtu, size, png, runs):
+def photic_runs(photic, scene, vtu, size, png, runs, sets=()):
     out = []
     for _ in range(runs):
-        cmd = [photic, "render", scene, "--set", f"mesh.file={vtu}", "--size", size, "-o", png, "--json"]
+        cmd = [photic, "render", scene, "--set", f"mesh.file={vtu}", *sets, "--size", size, "-o", png, "--json"]
         t = time.perf_counter()
         r = run(cmd)
         wall = time.perf_counter() - t
         stats = json.loads(r.stdout.strip().splitlines()[-1])
         out.append({"wall_s": wall, "times": stats["times"], "threads": stats.get("threads"),
-                    "rays_in_mesh": stats.get("rays_in_mesh"), "cell_steps": stats.get("cell_steps")})
+                    "rays_in_mesh": stats.get("rays_in_mesh"), "cell_steps": stats.get("cell_steps"),
+                    "line_pixels": stats.get("line_pixels")})
     return out
 
 
@@ -453,7 +472,10 @@ def main():
     p.add_argument("--photic", default=os.path.join(REPO, "build", "cli", "photic"))
     p.add_argument("--out", default=os.path.join(HERE, "out"))
     p.add_argument("--timeout", type=float, default=1800, help="seconds per VTK mapper run")
+    p.add_argument("--no-lines", action="store_true",
+                   help="only the volume: skip photic's isosurface and photic-extremum-line variants")
     a = p.parse_args()
+    variants = VARIANTS[:1] if a.no_lines else VARIANTS
     size = a.size if "x" in a.size else f"{a.size}x{a.size}"
     mappers = [m.strip() for m in a.mappers.split(",") if m.strip()]
     for m in mappers:
@@ -493,11 +515,20 @@ def main():
         scene = load_scene(scene_path)
         bg = scene.get("image", {}).get("background", [1, 1, 1, 1])
         ppng = os.path.join(a.out, f"{name}_photic.png")
-        print(f"[{name}] photic x{a.runs}", flush=True)
         load0 = os.getloadavg()[0]
-        pr = photic_runs(photic, scene_path, vtu, size, ppng, a.runs)
+        extra = {}
+
+        def photic_variants(when):
+            for v in variants:
+                print(f"[{name}] photic {v} x{a.runs}{when}", flush=True)
+                png = ppng if v == "volume" else os.path.join(a.out, f"{name}_photic_{v}.png")
+                yield v, photic_runs(photic, scene_path, vtu, size, png, a.runs, variant_sets(spec, v))
+
+        for v, runs in photic_variants(""):
+            extra[v] = {"runs": runs}
+        pr = extra.pop("volume")["runs"]
         entry = {"scene": name, "scene_file": os.path.relpath(scene_path, REPO), "mesh": vtu, "size": size,
-                 "loadavg_1min": [load0], "photic": {"runs": pr}, "vtk": {}}
+                 "loadavg_1min": [load0], "photic": {"runs": pr}, "photic_variants": extra, "vtk": {}}
         for m in mappers:
             vpng = os.path.join(a.out, f"{name}_{m}.png")
             print(f"[{name}] VTK {MAPPER_NAMES[m]} (1 + {a.runs} frames)", flush=True)
@@ -515,9 +546,8 @@ def main():
             entry["loadavg_1min"].append(os.getloadavg()[0])
             entry["tets"] = entry.get("tets") or res.get("tets")
         # photic once more after VTK, so that its median brackets the VTK runs in time.
-        print(f"[{name}] photic x{a.runs} (after VTK)", flush=True)
-        pr2 = photic_runs(photic, scene_path, vtu, size, ppng, a.runs)
-        entry["photic"]["runs_after_vtk"] = pr2
+        for v, runs in photic_variants(" (after VTK)"):
+            (entry["photic"] if v == "volume" else extra[v])["runs_after_vtk"] = runs
         entry["loadavg_1min"].append(os.getloadavg()[0])
         if entry.get("tets") is None:
             info = json.loads(run([photic, "info", vtu, "--json"]).stdout)
@@ -550,6 +580,11 @@ def summarize(entry):
         "total_s": med([r["times"]["total"] for r in allp]),
         "wall_s": med([r["wall_s"] for r in allp]), "threads": allp[0]["threads"]})
     ph = entry["photic"]
+    for v in entry.get("photic_variants", {}).values():
+        runs = v["runs"] + v.get("runs_after_vtk", [])
+        v["render_s"] = med([r["times"]["render"] for r in runs])
+        v["render_min_s"] = min(r["times"]["render"] for r in runs)
+        v["line_pixels"] = runs[0].get("line_pixels")
     for res in entry["vtk"].values():
         if res.get("rerender_s"):
             res["rerender_median_s"] = med(res["rerender_s"])
@@ -604,6 +639,25 @@ def print_table(results, mappers=None):
     print(format_rows(rows))
     print("\nBest of the runs (minimum re-render time; ratio of minima), less sensitive to other load:")
     print(format_rows(best))
+    with_lines = [e for e in results["scenes"] if "lines" in e.get("photic_variants", {})]
+    if not with_lines:
+        return
+    print("\nphotic with an isosurface (opacity 0.6) and with its photic extremum lines, medians of the same "
+          "number of processes; VTK's volume mappers draw neither, so the ratios set VTK's volume-only re-render "
+          "against photic doing more. Lines cost = lines / iso.")
+    head = ["scene", "photic volume", "photic iso", "photic iso + lines", "lines cost", "line pixels"]
+    head += [f"{m}/photic lines" for m in mappers]
+    rows = [head]
+    for e in with_lines:
+        ph, pv = e["photic"], e["photic_variants"]
+        iso, lines = pv["iso"]["render_s"], pv["lines"]["render_s"]
+        row = [e["scene"], f"{ph['render_s']:.2f} s", f"{iso:.2f} s", f"{lines:.2f} s", f"{lines / iso:.3f}",
+               str(pv["lines"].get("line_pixels"))]
+        for m in mappers:
+            r = e["vtk"].get(m, {})
+            row.append(f"{r['rerender_median_s'] / lines:.2f}x" if r.get("rerender_median_s") else "-")
+        rows.append(row)
+    print(format_rows(rows))
 
 
 if __name__ == "__main__":
