@@ -181,8 +181,8 @@ Renderer::Renderer(const TetMesh& mesh, const FieldGradients& gradients, int fie
     cells_[t] = WalkCell{mesh.tets[t], glm::uvec4(mesh.neighbors[4 * t], mesh.neighbors[4 * t + 1],
                                                   mesh.neighbors[4 * t + 2], mesh.neighbors[4 * t + 3])};
   // The PEL test's point-location walks read the same records.
-  static_assert(sizeof(WalkCell) == 2 * sizeof(glm::uvec4));
-  pel_.useCells(reinterpret_cast<const glm::uvec4*>(cells_.data()));
+  static_assert(sizeof(WalkCell) == kCellWords * sizeof(glm::uvec4));
+  pel_.useCells(cellWords());
   boundsLo_ = glm::vec3(INFINITY);
   boundsHi_ = glm::vec3(-INFINITY);
   for (const glm::vec3& p : mesh.positions) {
@@ -630,8 +630,7 @@ std::shared_ptr<const Renderer::WalkRegion> Renderer::walkRegion(const RenderSet
       }
     }
     // From the walk records: the mesh may have released its own (TetMesh::releaseTopology).
-    region->entry = std::make_unique<EntryScene>(mesh_.positions, reinterpret_cast<const glm::uvec4*>(cells_.data()), 2,
-                                                 std::move(faces));
+    region->entry = std::make_unique<EntryScene>(mesh_.positions, cellWords(), kCellWords, std::move(faces));
     region->buildSeconds = timer.seconds();
     result = region;
   }

@@ -191,6 +191,10 @@ class Renderer {
     glm::uvec4 vertex;
     glm::uvec4 neighbor;
   };
+  // The records as uvec4 words, two per tet (vertex ids, then neighbour codes), for the readers
+  // outside the walk: the line test's point location and the walk region's Embree scene.
+  static constexpr size_t kCellWords = 2;
+  const glm::uvec4* cellWords() const { return reinterpret_cast<const glm::uvec4*>(cells_.data()); }
 
   const TetMesh& mesh_;
   const FieldGradients& gradients_;
