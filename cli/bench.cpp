@@ -172,6 +172,7 @@ void runBench(const BenchArgs& args) {
                                {"rays", s.rays},
                                {"rays_in_mesh", s.raysInMesh},
                                {"cell_steps", s.cellSteps},
+                               {"packet_steps", s.packetSteps},
                                {"iso_hits", s.isoHits},
                                {"entry_queries", s.entryQueries},
                                {"reentries", s.reentries},

@@ -79,13 +79,6 @@ class PreIntegrator {
   const TransferFunction& transferFunction() const { return tf_; }
   int tableSize() const { return size_; }
 
- private:
-  template <bool kExact>
-  glm::vec4 integrate(float sf, float sb, float length) const;
-
-  TransferFunction tf_;
-  int size_;
-  std::vector<float> invSpan_;  // invSpan_[i] = 1 / (v[i] - v[i-1]) (i >= 1): no division per cell
   // Piece i (between points i-1 and i) in one record for the per-cell fast path.
   struct Piece {
     float lo, hi;              // the piece holds lo <= s < hi
@@ -94,6 +87,18 @@ class PreIntegrator {
     glm::vec3 c0, dc;          // C = c0 + u dc
     bool transparent;          // tau = 0 all over the piece: the segment adds nothing
   };
+  // For the walk's vector code (Renderer::tracePackets), which integrates thin segments
+  // within one piece as thinSegment() does, bit for bit, and leaves the rest to segment().
+  const Piece& piece(int i) const { return pieces_[size_t(i)]; }
+  int pieceCount() const { return static_cast<int>(pieces_.size()); }
+
+ private:
+  template <bool kExact>
+  glm::vec4 integrate(float sf, float sb, float length) const;
+
+  TransferFunction tf_;
+  int size_;
+  std::vector<float> invSpan_;  // invSpan_[i] = 1 / (v[i] - v[i-1]) (i >= 1): no division per cell
   // pieces_[i] for 0 <= i <= n: piece i between points i-1 and i; pieces 0 and n are the
   // constant ends below the first and above the last point (inv = 0).
   std::vector<Piece> pieces_;

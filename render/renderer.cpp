@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <limits>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -32,6 +33,7 @@ void RenderStats::add(const RenderStats& o) {
   behindEyeSteps += o.behindEyeSteps;
   ambiguousExits += o.ambiguousExits;
   earlyTerminated += o.earlyTerminated;
+  packetSteps += o.packetSteps;
   if (o.stepCapRays && !stepCapRays) {
     firstStepCapX = o.firstStepCapX;
     firstStepCapY = o.firstStepCapY;
@@ -60,6 +62,7 @@ namespace {
 // The ray's frame: u, v span the plane the vertices are projected to, d = u x v.
 struct RayFrame {
   glm::vec3 o, u, v, d;
+  RayFrame() = default;
   explicit RayFrame(const Ray& r) : o(r.origin), d(r.direction) {
     glm::vec3 a = std::abs(d.x) < 0.57f ? glm::vec3(1, 0, 0) : (std::abs(d.y) < 0.57f ? glm::vec3(0, 1, 0) : glm::vec3(0, 0, 1));
     u = glm::normalize(glm::cross(a, d));
@@ -251,198 +254,698 @@ void Renderer::isoHit(const RenderSettings& s, const View& view, const IsoHit& h
   }
 }
 
+// The state of one ray's walk between two steps.
+//
+// The entry face is a ring r[0], r[1], r[2] in the order whose normal points out of the
+// current tet, with e[k] = D(r[k] -> r[k+1]), where D(a -> b) = a.x b.y - a.y b.x is the
+// value of edge a -> b (D(b -> a) is exactly -D(a -> b): the same two products). Each step
+// loads and projects only the tet's fourth vertex v, computes D(v -> r[k]), and the exit
+// face (v, x, y) replaces the one ring vertex it lacks by v: the ring stays in order.
+//
+// The walk's frame starts at the first entry point: coordinates relative to a nearby origin
+// keep the projections, and so every crossing depth, accurate to float resolution of the
+// mesh size rather than of the distance to the eye. All t are measured from there.
+struct Renderer::Walk {
+  RayFrame frame;
+  RayVertex r[3];
+  float e[3];
+  uint32_t tet;
+  int entryFace;
+  float tIn, sIn;      // where the ray enters the current tet
+  float tStart;        // the eye
+  float chordStart;    // where the ray last entered the walked part
+  int steps = 0;
+  int piece = -1;      // the TF piece of sIn when known (pre_.segment carries it along the ray)
+  bool reentry = false;
+  FacePoint pIn;       // the entry point by vertex ids and weights (isosurface normals)
+  // Colour and counters, written back once per ray.
+  glm::vec4 acc{0.0f};
+  uint64_t cellSteps = 0, behindEye = 0, ambiguous = 0;
+};
+
+template <bool kIso>
+[[gnu::always_inline]] inline void Renderer::enterFace(Walk& w) const {
+  const glm::uvec4 q = cells_[w.tet].vertex;
+  const auto& fv = kFaceVertices[w.entryFace];
+  for (int k = 0; k < 3; ++k) w.r[k] = loadVertex(vertices_.data(), w.frame, q[fv[k]]);
+  for (int k = 0; k < 3; ++k) w.e[k] = side(w.r[k], w.r[(k + 1) % 3]).value;
+  // Entering: the outward edges are negative; their negatives weigh the entry point.
+  float wt[3];
+  crossing(w.r[0], w.r[1], w.r[2], -w.e[0], -w.e[1], -w.e[2], wt, w.tIn, w.sIn);
+  w.tIn = boundaryT(w.frame.o, w.frame.d, faceCode(w.tet, uint32_t(w.entryFace)), w.tIn);
+  if constexpr (kIso) w.pIn.set(w.r[0], w.r[1], w.r[2], wt);
+}
+
+template <bool kIso>
+[[gnu::always_inline]] inline bool Renderer::beginWalk(const Ray& ray, float tStart, const EntryScene& entry, Walk& w,
+                                                       RenderStats& stats) const {
+  EntryHit hit;
+  ++stats.entryQueries;
+  if (!entry.next(ray.origin, ray.direction, 0.0f, kBoundary, hit)) return false;
+  ++stats.raysInMesh;
+  w.frame = RayFrame(Ray{ray.origin + hit.t * ray.direction, ray.direction});
+  w.tStart = tStart - hit.t;
+  w.tet = codeTet(hit.faceCode);
+  w.entryFace = static_cast<int>(codeFace(hit.faceCode));
+  enterFace<kIso>(w);
+  w.chordStart = w.tIn;
+  return true;
+}
+
+// One cell: the exit face, the segment's integral (and isosurface crossings), and the next
+// cell (or the next entry found by Embree). False when the ray is done.
+template <bool kVolume, bool kIso, bool kLog, bool kChords>
+[[gnu::always_inline]] inline bool Renderer::walkStep(Walk& w, const RenderSettings& s, const View& view,
+                                                      const WalkRegion* region, const EntryScene& entry,
+                                                      PixelOut& out, RenderStats& stats,
+                                                      std::vector<TraceStep>* log) const {
+  RayVertex* const r = w.r;
+  float* const e = w.e;
+  const float earlyTermination = s.earlyTermination;
+  const bool table = s.integrator == Integrator::Table;
+  if (++w.steps > s.maxSteps) {
+    out.stepCap = true;
+    out.stepCapTet = w.tet;
+    return false;
+  }
+  const WalkCell& cell = cells_[w.tet];
+  const glm::uvec4 q = cell.vertex;
+  const RayVertex v = loadVertex(vertices_.data(), w.frame, q[w.entryFace]);
+  // d[k] = D(v -> r[k]); its side is positive when the canonical edge (lower global index
+  // first) has a value >= 0: for v first, d >= 0; for r[k] first, not -d >= 0.
+  float d[3];
+  int signs = 0;
+  for (int k = 0; k < 3; ++k) {
+    d[k] = v.p.x * r[k].p.y - v.p.y * r[k].p.x;
+    const bool positive = v.id < r[k].id ? d[k] >= 0.0f : !(d[k] <= 0.0f);
+    signs |= int(positive) << k;
+  }
+  // Exit face (v, x, y), outward, x = r[which+1], y = r[which], and the ring vertex it lacks
+  // r[which+2] (indices mod 3), chosen by the three signs with a branch (a jump table), not
+  // a table lookup: neighbouring rays of a tile cross the same cells in the same order, so
+  // the branch predictor learns the path, and a predicted exit face lets the next cell's
+  // loads start before this cell's products are done (the lookup made them wait: 16 %
+  // slower, docs/performance.md). Likewise the vertex and face selections below branch.
+  //   case 0: (v, r1, r0) when v->r1 positive and v->r0 not;
+  //   case 1: (v, r2, r1) when v->r2 positive and v->r1 not;
+  //   case 2: (v, r0, r2) when v->r0 positive and v->r2 not.
+  int which;
+  switch (signs) {
+    case 2: case 6: which = 0; break;
+    case 4: case 5: which = 1; break;
+    case 1: case 3: which = 2; break;
+    default: which = -1;
+  }
+  if (which < 0) {
+    // All three on one side: a ray exactly through a vertex or along an edge, where the
+    // tie rule cannot decide. Take the face the ray passes most inside of.
+    ++w.ambiguous;
+    const float sb = std::min(d[1], -d[0]), sc = std::min(d[2], -d[1]), sa = std::min(d[0], -d[2]);
+    which = (sb >= sc && sb >= sa) ? 0 : (sc >= sa ? 1 : 2);
+  }
+  static constexpr int8_t kNext[3] = {1, 2, 0}, kPrev[3] = {2, 0, 1};
+  const int ix = kNext[which], iy = which, io = kPrev[which];
+  const int exitFace = localIndex(q, r[io].id);
+  const uint32_t code = faceCode(w.tet, static_cast<uint32_t>(exitFace));
+  const uint32_t nb = cell.neighbor[exitFace];
+  // Leaving the walked part: at the mesh's boundary, or into a tet that adds nothing.
+  const bool leaves = nb == kBoundary || (region && !region->walked(codeTet(nb)));
+  float wt[3], tOut, sOut;
+  // Outward edges of (v, x, y): v->x is d[ix], x->y is -e[iy], y->v is -d[iy].
+  crossing(v, r[ix], r[iy], d[ix], -e[iy], -d[iy], wt, tOut, sOut);
+  if (nb == kBoundary) tOut = boundaryT(w.frame.o, w.frame.d, code, tOut);
+  const float tIn = w.tIn, sIn = w.sIn, tStart = w.tStart;
+  tOut = std::max(tOut, tIn);
+  FacePoint pOut;
+  if constexpr (kIso) pOut.set(v, r[ix], r[iy], wt);
+  if constexpr (kLog)
+    log->push_back(TraceStep{w.tet, w.entryFace, exitFace, tIn - tStart, tOut - tStart, sIn, sOut, w.reentry});
+  w.reentry = false;
+
+  glm::vec4 acc = w.acc;
+  if (tOut <= tStart) {
+    ++w.behindEye;
+    w.piece = -1;
+  } else {
+    ++w.cellSteps;
+    // Clip the segment to start at the eye.
+    float ta = tIn, sa = sIn, fa = 0.0f;  // where the part still to integrate starts
+    if (ta < tStart) {
+      fa = (tStart - tIn) / (tOut - tIn);
+      sa = sIn + fa * (sOut - sIn);
+      ta = tStart;
+      w.piece = -1;
+    }
+    if constexpr (kChords) {
+      out.walkLength += double(tOut) - double(ta);
+      ++out.segments;
+    }
+    if constexpr (kIso) {
+      // Isosurface crossings in this segment, in ray order; (s >= value) decides the side,
+      // so a vertex exactly at the isovalue is crossed once.
+      const int isoCount = static_cast<int>(s.isosurfaces.size());
+      const float segLen = tOut - tIn;
+      const bool up = sOut > sa;
+      for (int k = 0; k < isoCount && acc.a < earlyTermination; ++k) {
+        const int isoIndex = up ? k : isoCount - 1 - k;
+        const float value = s.isosurfaces[size_t(isoIndex)].value;
+        if ((sa >= value) == (sOut >= value)) continue;
+        const float f = std::clamp((value - sIn) / (sOut - sIn), fa, 1.0f);
+        const float tHit = tIn + f * segLen;
+        if constexpr (kVolume)
+          composite(acc, table ? pre_.segment(sa, value, tHit - ta) : pre_.segmentExact(sa, value, tHit - ta));
+        glm::vec3 grad(0.0f);
+        for (int k2 = 0; k2 < 3; ++k2) {
+          grad += (1.0f - f) * w.pIn.w[k2] * gradients_.vertexGradient[w.pIn.g[k2]];
+          grad += f * pOut.w[k2] * gradients_.vertexGradient[pOut.g[k2]];
+        }
+        isoHit(s, view, IsoHit{w.tet, isoIndex, tHit, grad, w.frame.o, w.frame.u, w.frame.v, w.frame.d, tStart}, acc,
+               out, stats);
+        ta = tHit;
+        sa = value;
+        w.piece = -1;
+      }
+    }
+    if constexpr (kVolume) {
+      if (acc.a < earlyTermination)
+        composite(acc, table ? pre_.segment(sa, sOut, tOut - ta, w.piece) : pre_.segmentExact(sa, sOut, tOut - ta));
+    }
+    if (acc.a >= earlyTermination) {
+      ++stats.earlyTerminated;
+      w.acc = acc;
+      return false;
+    }
+  }
+  w.acc = acc;
+
+  if (leaves) {
+    // Left the mesh (or the walked part): Embree finds where the ray enters again
+    // (cavities, holes, seams; the next tet that counts).
+    ++stats.entryQueries;
+    const float tNear = std::max({tOut - 1e-5f, w.chordStart + 1e-7f, 0.0f});
+    EntryHit hit;
+    if (!entry.next(w.frame.o, w.frame.d, tNear, code, hit)) return false;
+    ++stats.reentries;
+    w.tet = codeTet(hit.faceCode);
+    w.entryFace = static_cast<int>(codeFace(hit.faceCode));
+    enterFace<kIso>(w);
+    w.piece = -1;
+    w.tIn = std::max(w.tIn, tOut);
+    w.chordStart = w.tIn;
+    w.reentry = true;
+    return true;
+  }
+  // The same face seen from the neighbour points the other way: (v, y, x), which is the
+  // ring with r[io] replaced by v. Its edges: v->y is d[iy], y->x is e[iy] (kept), x->v is -d[ix].
+  w.tet = codeTet(nb);
+  w.entryFace = static_cast<int>(codeFace(nb));
+  e[io] = d[iy];
+  e[ix] = -d[ix];
+  r[io] = v;
+  w.tIn = tOut;
+  w.sIn = sOut;
+  if constexpr (kIso) w.pIn = pOut;
+  return true;
+}
+
 template <bool kVolume, bool kIso, bool kLog, bool kChords>
 PHOTIC_WALK_CLONES void Renderer::traceRay(const Ray& ray, float tStart, const RenderSettings& s, const View& view,
                         const WalkRegion* region, PixelOut& out, RenderStats& stats, std::vector<TraceStep>* log) const {
-  const int isoCount = static_cast<int>(s.isosurfaces.size());
   const EntryScene& entry = region ? *region->entry : entry_;
-  EntryHit hit;
-  ++stats.entryQueries;
-  if (!entry.next(ray.origin, ray.direction, 0.0f, kBoundary, hit)) return;
-  ++stats.raysInMesh;
-  // The walk's frame starts at the first entry point: coordinates relative to a nearby origin
-  // keep the projections, and so every crossing depth, accurate to float resolution of the
-  // mesh size rather than of the distance to the eye. All t below are measured from there.
-  const RayFrame frame(Ray{ray.origin + hit.t * ray.direction, ray.direction});
-  tStart -= hit.t;
-  hit.t = 0.0f;
-  const WalkCell* const cells = cells_.data();
-  const glm::vec4* const vertices = vertices_.data();
-  const float earlyTermination = s.earlyTermination;
-  const bool table = s.integrator == Integrator::Table;
-  // Counters and the colour live in registers for the walk; written back once at the end.
-  glm::vec4 acc = out.acc;
-  uint64_t cellSteps = 0, behindEye = 0, ambiguous = 0;
-
-  // The entry face as a ring r[0], r[1], r[2] in the order whose normal points out of the
-  // current tet, with e[k] = D(r[k] -> r[k+1]), where D(a -> b) = a.x b.y - a.y b.x is the
-  // value of edge a -> b (D(b -> a) is exactly -D(a -> b): the same two products). Each step
-  // loads and projects only the tet's fourth vertex v, computes D(v -> r[k]), and the exit
-  // face (v, x, y) replaces the one ring vertex it lacks by v: the ring stays in order.
-  RayVertex r[3];
-  float e[3];
-  uint32_t tet = codeTet(hit.faceCode);
-  int entryFace = static_cast<int>(codeFace(hit.faceCode));
-  float w[3], tIn, sIn;
-  auto enterFace = [&]() {
-    const glm::uvec4 q = cells[tet].vertex;
-    const auto& fv = kFaceVertices[entryFace];
-    for (int k = 0; k < 3; ++k) r[k] = loadVertex(vertices, frame, q[fv[k]]);
-    for (int k = 0; k < 3; ++k) e[k] = side(r[k], r[(k + 1) % 3]).value;
-    // Entering: the outward edges are negative; their negatives weigh the entry point.
-    crossing(r[0], r[1], r[2], -e[0], -e[1], -e[2], w, tIn, sIn);
-    tIn = boundaryT(frame.o, frame.d, faceCode(tet, uint32_t(entryFace)), tIn);
-  };
-  enterFace();
-  FacePoint pIn, pOut;
-  if constexpr (kIso) pIn.set(r[0], r[1], r[2], w);
-  float chordStart = tIn;
-  bool reentry = false;
-  int steps = 0;
-  int piece = -1;  // the TF piece of sIn when known (pre_.segment carries it along the ray)
-
-  while (true) {
-    if (++steps > s.maxSteps) {
-      out.stepCap = true;
-      out.stepCapTet = tet;
-      break;
-    }
-    const WalkCell& cell = cells[tet];
-    const glm::uvec4 q = cell.vertex;
-    const RayVertex v = loadVertex(vertices, frame, q[entryFace]);
-    // d[k] = D(v -> r[k]); its side is positive when the canonical edge (lower global index
-    // first) has a value >= 0: for v first, d >= 0; for r[k] first, not -d >= 0.
-    float d[3];
-    int signs = 0;
-    for (int k = 0; k < 3; ++k) {
-      d[k] = v.p.x * r[k].p.y - v.p.y * r[k].p.x;
-      const bool positive = v.id < r[k].id ? d[k] >= 0.0f : !(d[k] <= 0.0f);
-      signs |= int(positive) << k;
-    }
-    // Exit face (v, x, y), outward, x = r[which+1], y = r[which], and the ring vertex it lacks
-    // r[which+2] (indices mod 3), chosen by the three signs with a branch (a jump table), not
-    // a table lookup: neighbouring rays of a tile cross the same cells in the same order, so
-    // the branch predictor learns the path, and a predicted exit face lets the next cell's
-    // loads start before this cell's products are done (the lookup made them wait: 16 %
-    // slower, docs/performance.md). Likewise the vertex and face selections below branch.
-    //   case 0: (v, r1, r0) when v->r1 positive and v->r0 not;
-    //   case 1: (v, r2, r1) when v->r2 positive and v->r1 not;
-    //   case 2: (v, r0, r2) when v->r0 positive and v->r2 not.
-    int which;
-    switch (signs) {
-      case 2: case 6: which = 0; break;
-      case 4: case 5: which = 1; break;
-      case 1: case 3: which = 2; break;
-      default: which = -1;
-    }
-    if (which < 0) {
-      // All three on one side: a ray exactly through a vertex or along an edge, where the
-      // tie rule cannot decide. Take the face the ray passes most inside of.
-      ++ambiguous;
-      const float sb = std::min(d[1], -d[0]), sc = std::min(d[2], -d[1]), sa = std::min(d[0], -d[2]);
-      which = (sb >= sc && sb >= sa) ? 0 : (sc >= sa ? 1 : 2);
-    }
-    static constexpr int8_t kNext[3] = {1, 2, 0}, kPrev[3] = {2, 0, 1};
-    const int ix = kNext[which], iy = which, io = kPrev[which];
-    const int exitFace = localIndex(q, r[io].id);
-    const uint32_t code = faceCode(tet, static_cast<uint32_t>(exitFace));
-    const uint32_t nb = cell.neighbor[exitFace];
-    // Leaving the walked part: at the mesh's boundary, or into a tet that adds nothing.
-    const bool leaves = nb == kBoundary || (region && !region->walked(codeTet(nb)));
-    float tOut, sOut;
-    // Outward edges of (v, x, y): v->x is d[ix], x->y is -e[iy], y->v is -d[iy].
-    crossing(v, r[ix], r[iy], d[ix], -e[iy], -d[iy], w, tOut, sOut);
-    if (nb == kBoundary) tOut = boundaryT(frame.o, frame.d, code, tOut);
-    tOut = std::max(tOut, tIn);
-    if constexpr (kIso) pOut.set(v, r[ix], r[iy], w);
-    if constexpr (kLog)
-      log->push_back(TraceStep{tet, entryFace, exitFace, tIn - tStart, tOut - tStart, sIn, sOut, reentry});
-    reentry = false;
-
-    if (tOut <= tStart) {
-      ++behindEye;
-      piece = -1;
-    } else {
-      ++cellSteps;
-      // Clip the segment to start at the eye.
-      float ta = tIn, sa = sIn, fa = 0.0f;  // where the part still to integrate starts
-      if (ta < tStart) {
-        fa = (tStart - tIn) / (tOut - tIn);
-        sa = sIn + fa * (sOut - sIn);
-        ta = tStart;
-        piece = -1;
-      }
-      if constexpr (kChords) {
-        out.walkLength += double(tOut) - double(ta);
-        ++out.segments;
-      }
-      if constexpr (kIso) {
-        // Isosurface crossings in this segment, in ray order; (s >= value) decides the side,
-        // so a vertex exactly at the isovalue is crossed once.
-        const float segLen = tOut - tIn;
-        const bool up = sOut > sa;
-        for (int k = 0; k < isoCount && acc.a < earlyTermination; ++k) {
-          const int isoIndex = up ? k : isoCount - 1 - k;
-          const float value = s.isosurfaces[size_t(isoIndex)].value;
-          if ((sa >= value) == (sOut >= value)) continue;
-          const float f = std::clamp((value - sIn) / (sOut - sIn), fa, 1.0f);
-          const float tHit = tIn + f * segLen;
-          if constexpr (kVolume)
-            composite(acc, table ? pre_.segment(sa, value, tHit - ta) : pre_.segmentExact(sa, value, tHit - ta));
-          glm::vec3 grad(0.0f);
-          for (int k2 = 0; k2 < 3; ++k2) {
-            grad += (1.0f - f) * pIn.w[k2] * gradients_.vertexGradient[pIn.g[k2]];
-            grad += f * pOut.w[k2] * gradients_.vertexGradient[pOut.g[k2]];
-          }
-          isoHit(s, view, IsoHit{tet, isoIndex, tHit, grad, frame.o, frame.u, frame.v, frame.d, tStart}, acc, out, stats);
-          ta = tHit;
-          sa = value;
-          piece = -1;
-        }
-      }
-      if constexpr (kVolume) {
-        if (acc.a < earlyTermination)
-          composite(acc, table ? pre_.segment(sa, sOut, tOut - ta, piece) : pre_.segmentExact(sa, sOut, tOut - ta));
-      }
-      if (acc.a >= earlyTermination) {
-        ++stats.earlyTerminated;
-        break;
-      }
-    }
-
-    if (leaves) {
-      // Left the mesh (or the walked part): Embree finds where the ray enters again
-      // (cavities, holes, seams; the next tet that counts).
-      ++stats.entryQueries;
-      const float tNear = std::max({tOut - 1e-5f, chordStart + 1e-7f, 0.0f});
-      if (!entry.next(frame.o, frame.d, tNear, code, hit)) break;
-      ++stats.reentries;
-      tet = codeTet(hit.faceCode);
-      entryFace = static_cast<int>(codeFace(hit.faceCode));
-      enterFace();
-      piece = -1;
-      tIn = std::max(tIn, tOut);
-      if constexpr (kIso) pIn.set(r[0], r[1], r[2], w);
-      chordStart = tIn;
-      reentry = true;
-      continue;
-    }
-    // The same face seen from the neighbour points the other way: (v, y, x), which is the
-    // ring with r[io] replaced by v. Its edges: v->y is d[iy], y->x is e[iy] (kept), x->v is -d[ix].
-    tet = codeTet(nb);
-    entryFace = static_cast<int>(codeFace(nb));
-    e[io] = d[iy];
-    e[ix] = -d[ix];
-    r[io] = v;
-    tIn = tOut;
-    sIn = sOut;
-    if constexpr (kIso) pIn = pOut;
+  Walk w;
+  w.acc = out.acc;
+  if (!beginWalk<kIso>(ray, tStart, entry, w, stats)) return;
+  while (walkStep<kVolume, kIso, kLog, kChords>(w, s, view, region, entry, out, stats, log)) {
   }
-  out.acc = acc;
-  stats.cellSteps += cellSteps;
-  stats.behindEyeSteps += behindEye;
-  stats.ambiguousExits += ambiguous;
+  out.acc = w.acc;
+  stats.cellSteps += w.cellSteps;
+  stats.behindEyeSteps += w.behindEye;
+  stats.ambiguousExits += w.ambiguous;
 }
+
+// ---------------------------------------------------------------------------------------
+// The packet walk: 8 rays side by side in the lanes of AVX2 registers, each in its own cell
+// (no coherence needed: the loads are gathers). One vector step does for every lane what
+// walkStep() does in the common case: a cell inside the walked part, a thin segment within
+// the lane's TF piece, in front of the eye. A lane whose step is anything else (the mesh's
+// boundary or the walked part's, a TF control point, a thick segment, an ambiguous exit, the
+// eye, the step cap) has that step done by walkStep() itself and goes back to its lane. The
+// vector step computes what walkStep() computes, operation for operation, in the same order
+// and without FMA (this file is built with -ffp-contract=off): the images are bit for bit
+// those of the one-ray walk (tests/test_packets.cpp).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__)
+#define PHOTIC_HAVE_PACKETS 1
+#else
+#define PHOTIC_HAVE_PACKETS 0
+#endif
+
+bool Renderer::packetsAvailable() {
+#if PHOTIC_HAVE_PACKETS
+  static const bool available = __builtin_cpu_supports("avx2");
+  return available;
+#else
+  return false;
+#endif
+}
+
+bool Renderer::usesPackets(const RenderSettings& s) const {
+  // Gathers index the records and vertices with 32-bit offsets.
+  return s.packets && packetsAvailable() && s.drawsVolume() && s.isosurfaces.empty() &&
+         s.integrator == Integrator::Table && cells_.size() < (size_t(1) << 28) &&
+         vertices_.size() < (size_t(1) << 29);
+}
+
+#if PHOTIC_HAVE_PACKETS
+}  // namespace photic
+#include <immintrin.h>
+namespace photic {
+
+// Everything from here to tracePackets' end is compiled for AVX2 (lambdas too); it runs only
+// where packetsAvailable(). Only functions defined in this part get these options.
+#pragma GCC push_options
+#pragma GCC target("avx2,bmi,bmi2,popcnt")
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"
+
+namespace {
+// PreIntegrator::Piece by fields, each an array of 8 lanes (or of all pieces, pieceTable).
+enum PieceField { kLo, kHi, kBase, kInv, kTau0, kDtau, kC0, kDc = kC0 + 3, kClear = kDc + 3, kPieceFields };
+struct alignas(32) PieceSlots {
+  float f[kPieceFields][8];
+};
+}  // namespace
+
+// The lanes' state, one array of 8 per quantity (structure of arrays).
+struct alignas(32) Renderer::Lanes {
+  static constexpr int kWidth = 8;
+  using F = float[kWidth];
+  using U = int32_t[kWidth];
+  F o[3], u[3], v[3], d[3];      // the ray frame
+  F rx[3], ry[3], rz[3], rs[3];  // the ring: projection, depth, scalar
+  U rid[3];                      // vertex ids, biased by 2^31 (AVX2 compares signed)
+  F e[3];
+  U tet, face, steps;
+  F tIn, sIn, tStart;
+  F acc[4];
+  U piece;        // the TF piece of sIn
+  PieceSlots p;   // its record
+};
+
+namespace {
+
+// Masks are vectors of all-ones or all-zero lanes.
+using vf = __m256;
+using vi = __m256i;
+inline vf c(float f) { return _mm256_set1_ps(f); }
+inline vi ci(int i) { return _mm256_set1_epi32(i); }
+inline vf mul(vf a, vf b) { return _mm256_mul_ps(a, b); }
+inline vf add(vf a, vf b) { return _mm256_add_ps(a, b); }
+inline vf sub(vf a, vf b) { return _mm256_sub_ps(a, b); }
+inline vf land(vf a, vf b) { return _mm256_and_ps(a, b); }
+inline vf lor(vf a, vf b) { return _mm256_or_ps(a, b); }
+inline vf landnot(vf a, vf b) { return _mm256_andnot_ps(b, a); }  // a and not b
+inline vf asf(vi a) { return _mm256_castsi256_ps(a); }
+inline vi asi(vf a) { return _mm256_castps_si256(a); }
+inline vf blend(vf m, vf a, vf b) { return _mm256_blendv_ps(a, b, m); }  // b where m
+inline vi blendi(vf m, vi a, vi b) { return asi(_mm256_blendv_ps(asf(a), asf(b), m)); }
+inline vf neg(vf a) { return _mm256_xor_ps(a, c(-0.0f)); }
+// std::max(a, b) and std::min(a, b) as the scalar code has them: (a < b) ? b : a and (b < a) ? b : a.
+inline vf smax(vf a, vf b) { return _mm256_max_ps(b, a); }
+inline vf smin(vf a, vf b) { return _mm256_min_ps(b, a); }
+#define PHOTIC_CMP(a, b, pred) _mm256_cmp_ps((a), (b), (pred))
+inline vf ieq(vi a, vi b) { return asf(_mm256_cmpeq_epi32(a, b)); }
+inline int bits(vf m) { return _mm256_movemask_ps(m); }
+inline vf ld(const float* p) { return _mm256_load_ps(p); }
+inline vi ldi(const int32_t* p) { return _mm256_load_si256(reinterpret_cast<const vi*>(p)); }
+// Lanes m of v into p. A blend and a full store: vmaskmov stores are slow on AMD's cores, and
+// a full store forwards to the next step's loads.
+inline void st(float* p, vf m, vf v) { _mm256_store_ps(p, blend(m, ld(p), v)); }
+inline void sti(int32_t* p, vf m, vi v) {
+  vi* const q = reinterpret_cast<vi*>(p);
+  _mm256_store_si256(q, blendi(m, _mm256_load_si256(q), v));
+}
+
+// A piece per lane in registers.
+struct PieceLanes {
+  vf f[kPieceFields];
+  static PieceLanes load(const PieceSlots& slots) {
+    PieceLanes p;
+    for (int k = 0; k < kPieceFields; ++k) p.f[k] = ld(slots.f[k]);
+    return p;
+  }
+  // Piece j[i] of the table (kPieceFields arrays of count floats each) in lanes m.
+  static PieceLanes gather(const float* table, int count, vi j, vf m) {
+    PieceLanes p;
+    for (int k = 0; k < kPieceFields; ++k)
+      p.f[k] = _mm256_mask_i32gather_ps(_mm256_setzero_ps(), table + size_t(k) * size_t(count), j, m, 4);
+    return p;
+  }
+  void store(PieceSlots& slots, vf m) const {
+    for (int k = 0; k < kPieceFields; ++k) st(slots.f[k], m, f[k]);
+  }
+};
+
+// PreIntegrator::thinSegment by lanes, operation for operation: the colour and alpha of piece
+// p's segment from scalar sf to sb over length len, and the lanes where the series applies
+// (a transparent piece, or both optical depths below kThinPiece). want: the lanes that count
+// (the longer series is computed only when one of them needs it).
+[[gnu::always_inline]] inline vf thinSegment(const PieceLanes& p, vf sf, vf sb, vf len, vf want, vf out[4]) {
+  const vf one = c(1.0f);
+  const vf clear = p.f[kClear];
+  const vf uf = mul(sub(sf, p.f[kBase]), p.f[kInv]), ub = mul(sub(sb, p.f[kBase]), p.f[kInv]);
+  const vf a = mul(add(p.f[kTau0], mul(uf, p.f[kDtau])), len), b = mul(add(p.f[kTau0], mul(ub, p.f[kDtau])), len);
+  const vf kThin = c(detail::kThinPiece), kThinner = c(detail::kThinnerPiece);
+  const vf thin = land(_mm256_cmp_ps(a, kThin, _CMP_LT_OQ), _mm256_cmp_ps(b, kThin, _CMP_LT_OQ));
+  const vf thinner = land(_mm256_cmp_ps(a, kThinner, _CMP_LT_OQ), _mm256_cmp_ps(b, kThinner, _CMP_LT_OQ));
+  const vf x = mul(c(0.5f), add(a, b));
+  // alpha = x (1 - x (0.5 - x / 6)), Psi by detail::thinnerPsi.
+  vf alpha = mul(x, sub(one, mul(x, sub(c(0.5f), mul(x, c(1.0f / 6.0f))))));
+  vf psi = add(add(one, mul(b, add(c(-1.0f / 6.0f), mul(b, c(1.0f / 40.0f))))),
+               mul(a, add(add(c(-1.0f / 3.0f), mul(b, c(3.0f / 40.0f))), mul(a, c(1.0f / 15.0f)))));
+  const vf thick = landnot(landnot(land(want, thin), clear), thinner);
+  if (bits(thick)) {
+    // The longer series (detail::thinPsi) between kThinnerPiece and kThinPiece.
+    const vf alpha5 =
+        mul(x, sub(one, mul(x, sub(c(0.5f), mul(x, sub(c(1.0f / 6.0f), mul(x, sub(c(1.0f / 24.0f), mul(x, c(1.0f / 120.0f))))))))));
+    const vf p0 = add(one, mul(b, add(c(-1.0f / 6.0f), mul(b, sub(c(1.0f / 40.0f), mul(b, c(1.0f / 336.0f)))))));
+    const vf p1 = add(c(-1.0f / 3.0f), mul(b, sub(c(3.0f / 40.0f), mul(b, c(1.0f / 84.0f)))));
+    const vf p2 = sub(c(1.0f / 15.0f), mul(b, c(29.0f / 1680.0f)));
+    const vf psi5 = add(p0, mul(a, add(p1, mul(a, sub(p2, mul(a, c(1.0f / 105.0f)))))));
+    alpha = blend(thick, alpha, alpha5);
+    psi = blend(thick, psi, psi5);
+  }
+  const vf zeta = sub(one, alpha);
+  psi = smin(smax(psi, zeta), one);
+  // cf (1 - psi) + cb (psi - zeta) with cf, cb = c0 + u dc; a transparent piece gives 0.
+  const vf kc = add(mul(uf, sub(one, psi)), mul(ub, sub(psi, zeta)));
+  const vf zero = _mm256_setzero_ps();
+  for (int k = 0; k < 3; ++k) out[k] = blend(clear, add(mul(p.f[kC0 + k], alpha), mul(p.f[kDc + k], kc)), zero);
+  out[3] = blend(clear, alpha, zero);
+  return lor(clear, thin);
+}
+
+}  // namespace
+
+void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const View& view,
+                            const WalkRegion* region, int x0, int y0, int x1, int y1, Frame& frame,
+                            RenderStats& stats) const {
+  constexpr int N = Lanes::kWidth;
+  constexpr uint32_t kBias = 0x80000000u;
+  const EntryScene& entry = region ? *region->entry : entry_;
+  const int tileW = x1 - x0, count = (x1 - x0) * (y1 - y0);
+  const glm::vec4 bg = s.background;
+  Lanes L{};
+  Walk walks[N];
+  PixelOut outs[N];
+  int pixel[N];
+  int next = 0;
+  int firstCap = -1;  // the tile's first pixel (in pixel order) stopped by the step cap
+  // The TF's pieces by fields (PieceField), for the lanes' loads and gathers.
+  const size_t pieces = size_t(pre_.pieceCount());
+  std::vector<float> pieceTable(kPieceFields * pieces);
+  for (size_t i = 0; i < pieces; ++i) {
+    const PreIntegrator::Piece& p = pre_.piece(int(i));
+    const float clearBits = p.transparent ? -std::numeric_limits<float>::quiet_NaN() : 0.0f;  // sign set: a blend mask
+    const float fields[kPieceFields] = {p.lo,    p.hi,    p.base,  p.inv,   p.tau0,  p.dtau,   p.c0.x,
+                                        p.c0.y,  p.c0.z,  p.dc.x,  p.dc.y,  p.dc.z,  clearBits};
+    for (int k = 0; k < kPieceFields; ++k) pieceTable[size_t(k) * pieces + i] = fields[k];
+  }
+  const vi pieceCount = _mm256_set1_epi32(int(pieces));
+
+  auto store = [&](int p, const PixelOut& out) {
+    const int x = x0 + p % tileW, y = y0 + p / tileW;
+    if (out.stepCap) {
+      ++stats.stepCapRays;
+      if (firstCap < 0 || p < firstCap) {
+        firstCap = p;
+        stats.firstStepCapX = x;
+        stats.firstStepCapY = y;
+        stats.firstStepCapTet = out.stepCapTet;
+      }
+    }
+    glm::vec4 col = out.acc;
+    col += (1.0f - col.a) * glm::vec4(glm::vec3(bg) * bg.a, bg.a);
+    frame.color[size_t(y) * size_t(frame.width) + size_t(x)] = col;
+  };
+  // Lane i from walks[i], its piece looked up when not known.
+  auto toLane = [&](int i) {
+    Walk& w = walks[i];
+    for (int k = 0; k < 3; ++k) {
+      L.o[k][i] = w.frame.o[k];
+      L.u[k][i] = w.frame.u[k];
+      L.v[k][i] = w.frame.v[k];
+      L.d[k][i] = w.frame.d[k];
+      L.rx[k][i] = w.r[k].p.x;
+      L.ry[k][i] = w.r[k].p.y;
+      L.rz[k][i] = w.r[k].p.z;
+      L.rs[k][i] = w.r[k].s;
+      L.rid[k][i] = int32_t(w.r[k].id ^ kBias);
+      L.e[k][i] = w.e[k];
+    }
+    L.tet[i] = int32_t(w.tet);
+    L.face[i] = w.entryFace;
+    L.steps[i] = w.steps;
+    L.tIn[i] = w.tIn;
+    L.sIn[i] = w.sIn;
+    L.tStart[i] = w.tStart;
+    for (int k = 0; k < 4; ++k) L.acc[k][i] = w.acc[k];
+    // segment() with the piece unknown looks it up from the segment's start: the same piece.
+    if (w.piece < 0) w.piece = pre_.pieceOf(w.sIn);
+    L.piece[i] = w.piece;
+    for (int k = 0; k < kPieceFields; ++k) L.p.f[k][i] = pieceTable[size_t(k) * pieces + size_t(w.piece)];
+  };
+  // walks[i] from lane i (what the vector steps change).
+  auto fromLane = [&](int i) {
+    Walk& w = walks[i];
+    for (int k = 0; k < 3; ++k) {
+      w.r[k] = RayVertex{uint32_t(L.rid[k][i]) ^ kBias, glm::vec3(L.rx[k][i], L.ry[k][i], L.rz[k][i]), L.rs[k][i]};
+      w.e[k] = L.e[k][i];
+    }
+    w.tet = uint32_t(L.tet[i]);
+    w.entryFace = L.face[i];
+    w.steps = L.steps[i];
+    w.tIn = L.tIn[i];
+    w.sIn = L.sIn[i];
+    w.piece = L.piece[i];
+    for (int k = 0; k < 4; ++k) w.acc[k] = L.acc[k][i];
+  };
+  // The ray of the tile's next pixel into lane i; false when the tile has no more.
+  auto fill = [&](int i) {
+    while (next < count) {
+      const int p = next++;
+      const Ray ray = camera.ray(x0 + p % tileW + 0.5, y0 + p / tileW + 0.5);
+      const float back = startDistance(ray);
+      ++stats.rays;
+      walks[i] = Walk{};
+      outs[i] = PixelOut{};
+      if (beginWalk<false>(Ray{ray.origin - back * ray.direction, ray.direction}, back, entry, walks[i], stats)) {
+        pixel[i] = p;
+        toLane(i);
+        return true;
+      }
+      store(p, outs[i]);
+    }
+    return false;
+  };
+  auto finish = [&](int i) {
+    const Walk& w = walks[i];
+    outs[i].acc = w.acc;
+    stats.cellSteps += w.cellSteps;
+    stats.behindEyeSteps += w.behindEye;
+    stats.ambiguousExits += w.ambiguous;
+    store(pixel[i], outs[i]);
+  };
+
+  uint32_t live = 0;
+  for (int i = 0; i < N; ++i)
+    if (fill(i)) live |= 1u << i;
+
+  const int* const cellBase = reinterpret_cast<const int*>(cells_.data());
+  const float* const vertBase = reinterpret_cast<const float*>(vertices_.data());
+  const int* const bitsBase = region ? reinterpret_cast<const int*>(region->walkBits.data()) : nullptr;
+  const vf zero = _mm256_setzero_ps(), one = c(1.0f), et = c(s.earlyTermination);
+  const vi maxSteps = ci(s.maxSteps), boundary = ci(int(kBoundary)), bias = ci(int(kBias));
+  const vf laneBit = asf(_mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128));
+  uint64_t vectorSteps = 0;
+
+  while (live) {
+    const vf lv = asf(_mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(int(live)), asi(laneBit)), asi(laneBit)));
+    // The cell's vertex ids and the new vertex v (the one opposite the entry face).
+    const vi tet = ldi(L.tet), face = ldi(L.face);
+    const vi rec = _mm256_slli_epi32(tet, 3);  // 8 words per record
+    vi q[4];
+    for (int k = 0; k < 4; ++k)
+      q[k] = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), cellBase, _mm256_add_epi32(rec, ci(k)), asi(lv), 4);
+    vi vid = q[0];
+    vid = blendi(ieq(face, ci(1)), vid, q[1]);
+    vid = blendi(ieq(face, ci(2)), vid, q[2]);
+    vid = blendi(ieq(face, ci(3)), vid, q[3]);
+    const vi vrec = _mm256_slli_epi32(vid, 2);
+    vf vp[4];
+    for (int k = 0; k < 4; ++k)
+      vp[k] = _mm256_mask_i32gather_ps(zero, vertBase, _mm256_add_epi32(vrec, ci(k)), lv, 4);
+    // Projected into each lane's frame: glm::dot(p - o, axis) = (a.x ax.x + a.y ax.y) + a.z ax.z.
+    const vf ax = sub(vp[0], ld(L.o[0])), ay = sub(vp[1], ld(L.o[1])), az = sub(vp[2], ld(L.o[2]));
+    const vf px = add(add(mul(ax, ld(L.u[0])), mul(ay, ld(L.u[1]))), mul(az, ld(L.u[2])));
+    const vf py = add(add(mul(ax, ld(L.v[0])), mul(ay, ld(L.v[1]))), mul(az, ld(L.v[2])));
+    const vf pz = add(add(mul(ax, ld(L.d[0])), mul(ay, ld(L.d[1]))), mul(az, ld(L.d[2])));
+    const vf ps = vp[3];
+    const vi vidBiased = _mm256_xor_si256(vid, bias);
+
+    // The edge values d[k] = D(v -> r[k]) and their sides with the tie rule.
+    vf rz[3], rs[3], e[3], dk[3], pos[3];
+    vi rid[3];
+    for (int k = 0; k < 3; ++k) {
+      rz[k] = ld(L.rz[k]);
+      rs[k] = ld(L.rs[k]);
+      rid[k] = ldi(L.rid[k]);
+      e[k] = ld(L.e[k]);
+      dk[k] = sub(mul(px, ld(L.ry[k])), mul(py, ld(L.rx[k])));
+      const vf vFirst = asf(_mm256_cmpgt_epi32(rid[k], vidBiased));  // v.id < r[k].id, unsigned
+      const vf ge = PHOTIC_CMP(dk[k], zero, _CMP_GE_OQ);              // d >= 0
+      const vf nle = PHOTIC_CMP(dk[k], zero, _CMP_NLE_UQ);            // !(d <= 0)
+      pos[k] = blend(vFirst, nle, ge);
+    }
+    // which = 0, 1, 2 (walkStep's cases); none: ambiguous, left to walkStep.
+    const vf m0 = landnot(pos[1], pos[0]), m1 = landnot(pos[2], pos[1]), m2 = landnot(pos[0], pos[2]);
+    vf ok = land(lv, lor(m0, lor(m1, m2)));
+    // x = r[which+1], y = r[which], o = r[which+2].
+    auto pickX = [&](const vf* a) { return blend(m1, blend(m0, a[0], a[1]), a[2]); };
+    auto pickY = [&](const vf* a) { return blend(m2, blend(m1, a[0], a[1]), a[2]); };
+    const vi oid = _mm256_xor_si256(blendi(m2, blendi(m0, rid[0], rid[2]), rid[1]), bias);
+    const vf dX = pickX(dk), dY = pickY(dk), eY = pickY(e);
+    const vf xz = pickX(rz), xs = pickX(rs), yz = pickY(rz), ys = pickY(rs);
+    // The exit face: the local index of r[which+2] in the cell, and the neighbour across it.
+    vi exitFace = ci(3);
+    exitFace = blendi(ieq(q[2], oid), exitFace, ci(2));
+    exitFace = blendi(ieq(q[1], oid), exitFace, ci(1));
+    exitFace = blendi(ieq(q[0], oid), exitFace, ci(0));
+    const vi nb = _mm256_mask_i32gather_epi32(boundary, cellBase, _mm256_add_epi32(rec, _mm256_add_epi32(exitFace, ci(4))),
+                                              asi(ok), 4);
+    ok = landnot(ok, ieq(nb, boundary));
+    const vi nbTet = _mm256_srli_epi32(nb, 2);
+    if (bitsBase) {
+      const vi word = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), bitsBase, _mm256_srli_epi32(nbTet, 5), asi(ok), 4);
+      const vi bit = _mm256_and_si256(_mm256_srlv_epi32(word, _mm256_and_si256(nbTet, ci(31))), ci(1));
+      ok = land(ok, ieq(bit, ci(1)));
+    }
+    // crossing(v, x, y, d[ix], -e[iy], -d[iy]).
+    vf w0 = smax(neg(eY), zero), w1 = smax(neg(dY), zero), w2 = smax(dX, zero);
+    const vf sum = add(add(w0, w1), w2);
+    const vf flat = PHOTIC_CMP(sum, zero, _CMP_NGT_UQ);  // !(sum > 0)
+    const vf inv = _mm256_div_ps(one, sum);
+    const vf third = c(1.0f / 3.0f);
+    w0 = blend(flat, mul(w0, inv), third);
+    w1 = blend(flat, mul(w1, inv), third);
+    w2 = blend(flat, mul(w2, inv), third);
+    const vf tIn = ld(L.tIn), sIn = ld(L.sIn), tStart = ld(L.tStart);
+    vf tOut = add(add(mul(w0, pz), mul(w1, xz)), mul(w2, yz));
+    const vf sOut = add(add(mul(w0, ps), mul(w1, xs)), mul(w2, ys));
+    tOut = smax(tOut, tIn);
+    vf acc[4];
+    for (int k = 0; k < 4; ++k) acc[k] = ld(L.acc[k]);
+    const vi steps = ldi(L.steps);
+    ok = land(ok, asf(_mm256_cmpgt_epi32(maxSteps, steps)));  // ++steps > maxSteps: walkStep
+    ok = land(ok, PHOTIC_CMP(tOut, tStart, _CMP_GT_OQ));       // in front of the eye
+    ok = land(ok, PHOTIC_CMP(tIn, tStart, _CMP_NLT_UQ));       // not clipped at the eye
+    ok = land(ok, PHOTIC_CMP(acc[3], et, _CMP_LT_OQ));         // composited at all
+    // The segment's integral: PreIntegrator::segment's fast paths, within the lane's piece or
+    // across one control point into the next piece; anything else is walkStep's.
+    const vf len = sub(tOut, tIn);
+    ok = land(ok, PHOTIC_CMP(len, zero, _CMP_GT_OQ));
+    const PieceLanes P = PieceLanes::load(L.p);
+    const vf inPiece = land(PHOTIC_CMP(sOut, P.f[kLo], _CMP_GE_OQ), PHOTIC_CMP(sOut, P.f[kHi], _CMP_LT_OQ));
+    vf out[4];
+    vf segOk = land(inPiece, thinSegment(P, sIn, sOut, len, land(ok, inPiece), out));
+    const vf crossing = landnot(ok, inPiece);
+    vi j = ldi(L.piece);
+    PieceLanes Q;
+    const bool anyCrossing = bits(crossing) != 0;
+    if (anyCrossing) {
+      // Into the next piece up or down: split at the control point, each part by the series.
+      const vf up = PHOTIC_CMP(sOut, P.f[kHi], _CMP_GE_OQ);
+      j = _mm256_add_epi32(j, blendi(up, ci(-1), ci(1)));
+      const vf validJ = land(crossing, landnot(asf(_mm256_cmpgt_epi32(pieceCount, j)), asf(_mm256_cmpgt_epi32(ci(0), j))));
+      Q = PieceLanes::gather(pieceTable.data(), int(pieces), j, validJ);
+      const vf qIn = land(PHOTIC_CMP(sOut, Q.f[kLo], _CMP_GE_OQ), PHOTIC_CMP(sOut, Q.f[kHi], _CMP_LT_OQ));
+      const vf split = blend(up, P.f[kLo], P.f[kHi]);
+      const vf d0 = mul(len, _mm256_div_ps(sub(split, sIn), sub(sOut, sIn))), d1 = sub(len, d0);
+      const vf want = land(validJ, qIn);
+      vf front[4], back[4];
+      const vf frontOk = thinSegment(P, sIn, split, d0, want, front);
+      const vf backOk = thinSegment(Q, split, sOut, d1, want, back);
+      const vf crossOk = land(land(want, land(frontOk, backOk)),
+                              land(PHOTIC_CMP(d0, zero, _CMP_GT_OQ), PHOTIC_CMP(d1, zero, _CMP_GT_OQ)));
+      // front + (1 - front.a) back
+      const vf keepFront = sub(one, front[3]);
+      for (int k = 0; k < 4; ++k) out[k] = blend(crossing, out[k], add(front[k], mul(keepFront, back[k])));
+      segOk = lor(segOk, crossOk);
+    }
+    ok = land(ok, segOk);
+    // composite(acc, C): acc += (1 - acc.a) C.
+    const vf keep = sub(one, acc[3]);
+    for (int k = 0; k < 4; ++k) acc[k] = blend(ok, acc[k], add(acc[k], mul(keep, out[k])));
+    const vf done = land(ok, PHOTIC_CMP(acc[3], et, _CMP_GE_OQ));
+    const vf moved = landnot(ok, done);
+
+    // Commit the lanes the vector step took: colour and step count for all of them; the next
+    // cell and the ring for those that go on (walkStep's ring update, per lane).
+    const int okBits = bits(ok), doneBits = bits(done);
+    vectorSteps += uint64_t(__builtin_popcount(unsigned(okBits)));
+    for (int k = 0; k < 4; ++k) st(L.acc[k], ok, acc[k]);
+    sti(L.steps, ok, _mm256_add_epi32(steps, ci(1)));
+    sti(L.tet, moved, nbTet);
+    sti(L.face, moved, _mm256_and_si256(nb, ci(3)));
+    st(L.tIn, moved, tOut);
+    st(L.sIn, moved, sOut);
+    if (anyCrossing) {
+      const vf into = land(moved, crossing);
+      sti(L.piece, into, j);
+      Q.store(L.p, into);
+    }
+    // Slot k is r[io] (replaced by v, its edge becomes d[iy]) or r[ix] (its edge becomes -d[ix]).
+    const vf isO[3] = {m1, m2, m0}, isX[3] = {m2, m0, m1};
+    const vf negDX = neg(dX);
+    for (int k = 0; k < 3; ++k) {
+      const vf o = land(moved, isO[k]);
+      st(L.rx[k], o, px);
+      st(L.ry[k], o, py);
+      st(L.rz[k], o, pz);
+      st(L.rs[k], o, ps);
+      sti(L.rid[k], o, vidBiased);
+      st(L.e[k], land(moved, lor(isO[k], isX[k])), blend(isX[k], dY, negDX));
+    }
+    for (uint32_t m = uint32_t(doneBits); m; m &= m - 1) {
+      const int i = __builtin_ctz(m);
+      fromLane(i);
+      ++stats.earlyTerminated;
+      finish(i);
+      if (!fill(i)) live &= ~(1u << i);
+    }
+    // The other live lanes: this step by walkStep().
+    for (uint32_t m = uint32_t(bits(lv)) & ~uint32_t(okBits); m; m &= m - 1) {
+      const int i = __builtin_ctz(m);
+      fromLane(i);
+      if (walkStep<true, false, false, false>(walks[i], s, view, region, entry, outs[i], stats, nullptr)) {
+        toLane(i);
+      } else {
+        finish(i);
+        if (!fill(i)) live &= ~(1u << i);
+      }
+    }
+  }
+  stats.cellSteps += vectorSteps;
+  stats.packetSteps += vectorSteps;
+}
+#undef PHOTIC_CMP
+#pragma GCC diagnostic pop
+#pragma GCC pop_options
+#else
+void Renderer::tracePackets(const Camera&, const RenderSettings&, const View&, const WalkRegion*, int, int, int, int,
+                            Frame&, RenderStats&) const {
+  throw Error("the packet walk is not built for this platform");
+}
+#endif
 
 void Renderer::dispatch(const Ray& ray, float tStart, const RenderSettings& s, const View& view,
                         const WalkRegion* region, PixelOut& out, RenderStats& stats, std::vector<TraceStep>* log) const {
@@ -490,11 +993,15 @@ Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStat
   const int totalTiles = tilesX * tilesY;
   std::atomic<int> tilesDone{0};
   std::atomic_flag reporting = ATOMIC_FLAG_INIT;
+  const bool packets = usesPackets(s);
   tbb::parallel_for(tbb::blocked_range<int>(0, totalTiles, 1), [&](const tbb::blocked_range<int>& r) {
     for (int ti = r.begin(); ti != r.end(); ++ti) {
       RenderStats& st = tileStats[size_t(ti)];
       const int x0 = (ti % tilesX) * tile, y0 = (ti / tilesX) * tile;
       PelHint hint;
+      if (packets)
+        tracePackets(camera, s, view, region.get(), x0, y0, std::min(W, x0 + tile), std::min(H, y0 + tile), frame, st);
+      else
       for (int y = y0; y < std::min(H, y0 + tile); ++y)
         for (int x = x0; x < std::min(W, x0 + tile); ++x) {
           Ray ray = camera.ray(x + 0.5, y + 0.5);
@@ -736,6 +1243,7 @@ RenderSettings makeRenderSettings(const SceneDesc& scene, const Normalization& n
   s.tileSize = scene.render.tileSize;
   s.maxSteps = scene.render.maxSteps;
   s.skipEmpty = scene.render.skipEmpty;
+  s.packets = scene.render.packets;
   return s;
 }
 

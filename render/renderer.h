@@ -55,6 +55,9 @@ struct RenderSettings {
   int tileSize = 16;
   int maxSteps = 1 << 20;
   bool skipEmpty = true;  // empty-space skipping (Renderer::WalkRegion)
+  // The walk of volume-only frames 8 rays at a time in AVX2 lanes where the CPU has it
+  // (Renderer::tracePackets); the same image bit for bit as the one-ray walk.
+  bool packets = true;
   // Whether the volume is integrated: the lines style draws only lines on the paper.
   bool drawsVolume() const { return volume && style != RenderStyle::Lines; }
 };
@@ -72,6 +75,7 @@ struct RenderStats {
   uint64_t ambiguousExits = 0;   // degenerate exit choices (ray exactly through an edge/vertex)
   uint64_t earlyTerminated = 0;
   uint64_t stepCapRays = 0;      // rays stopped by the step cap (a bug: see firstStepCapPixel)
+  uint64_t packetSteps = 0;      // of cellSteps, those the vector walk took (the rest: one ray at a time)
   PelStats pel;                  // photic extremum line work
   int firstStepCapX = -1, firstStepCapY = -1;
   uint32_t firstStepCapTet = kBoundary;
@@ -129,6 +133,10 @@ class Renderer {
   ChordCheck checkChords(const Ray& ray) const;
 
   const EntryScene& entryScene() const { return entry_; }
+  // Whether this CPU runs the packet walk (AVX2), and whether a frame with these
+  // settings uses it: volume only (no isosurfaces), the table integrator, settings.packets.
+  static bool packetsAvailable();
+  bool usesPackets(const RenderSettings& settings) const;
 
   // Empty-space skipping. The tets a frame must walk: those whose scalar range meets the
   // transfer function's non-zero attenuation (when the volume is drawn) or holds an isovalue.
@@ -179,6 +187,21 @@ class Renderer {
   template <bool kVolume, bool kIso, bool kLog, bool kChords = false>
   void traceRay(const Ray& ray, float tStart, const RenderSettings& s, const View& view, const WalkRegion* region,
                 PixelOut& out, RenderStats& stats, std::vector<TraceStep>* log) const;
+  // One ray's walk between two of its steps: traceRay() is beginWalk() and then walkStep()
+  // until it returns false; the packet walk (tracePackets) keeps 16 of them side by side and
+  // hands a lane to walkStep() for the steps its vector code does not take.
+  struct Walk;
+  template <bool kIso>
+  bool beginWalk(const Ray& ray, float tStart, const EntryScene& entry, Walk& w, RenderStats& stats) const;
+  template <bool kIso>
+  void enterFace(Walk& w) const;
+  template <bool kVolume, bool kIso, bool kLog, bool kChords>
+  bool walkStep(Walk& w, const RenderSettings& s, const View& view, const WalkRegion* region, const EntryScene& entry,
+                PixelOut& out, RenderStats& stats, std::vector<TraceStep>* log) const;
+  // The pixels [x0, x1) x [y0, y1) of a frame that usesPackets(), 8 rays at a time.
+  struct Lanes;
+  void tracePackets(const Camera& camera, const RenderSettings& s, const View& view, const WalkRegion* region,
+                    int x0, int y0, int x1, int y1, Frame& frame, RenderStats& stats) const;
   void dispatch(const Ray& ray, float tStart, const RenderSettings& s, const View& view, const WalkRegion* region,
                 PixelOut& out, RenderStats& stats, std::vector<TraceStep>* log) const;
   float startDistance(const Ray& ray) const;

@@ -1,0 +1,173 @@
+// The packet walk (Renderer::tracePackets: 8 rays in AVX2 lanes) against the one-ray walk:
+// the same frame bit for bit and the same counters, on generated meshes and on shared data
+// sets, with every case the vector step hands back to walkStep (mesh and walked-part
+// boundaries, control points, thick segments, the eye inside the mesh, early termination,
+// the step cap).
+#include <gtest/gtest.h>
+
+#include <tbb/global_control.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "mesh/load.h"
+#include "render_test_support.h"
+#include "test_support.h"
+
+namespace photic {
+namespace {
+
+using test::RenderFixture;
+
+// Renders with packets on and off and expects the same bits and counters; returns the share
+// of the cell steps the vector walk took.
+double expectSameFrame(const Renderer& renderer, const Camera& cam, RenderSettings s, const std::string& what) {
+  s.packets = false;
+  RenderStats one;
+  const Frame a = renderer.render(cam, s, one);
+  s.packets = true;
+  RenderStats packed;
+  const Frame b = renderer.render(cam, s, packed);
+  EXPECT_EQ(one.packetSteps, 0u) << what;
+  EXPECT_EQ(renderer.usesPackets(s), Renderer::packetsAvailable()) << what;
+  size_t differing = 0, first = a.color.size();
+  for (size_t i = 0; i < a.color.size(); ++i)
+    if (std::memcmp(&a.color[i], &b.color[i], sizeof(glm::vec4)) != 0) {
+      ++differing;
+      first = std::min(first, i);
+    }
+  EXPECT_EQ(differing, 0u) << what << ": first at pixel " << first % size_t(cam.width()) << ","
+                           << first / size_t(cam.width());
+  EXPECT_EQ(one.rays, packed.rays) << what;
+  EXPECT_EQ(one.raysInMesh, packed.raysInMesh) << what;
+  EXPECT_EQ(one.cellSteps, packed.cellSteps) << what;
+  EXPECT_EQ(one.entryQueries, packed.entryQueries) << what;
+  EXPECT_EQ(one.reentries, packed.reentries) << what;
+  EXPECT_EQ(one.behindEyeSteps, packed.behindEyeSteps) << what;
+  EXPECT_EQ(one.ambiguousExits, packed.ambiguousExits) << what;
+  EXPECT_EQ(one.earlyTerminated, packed.earlyTerminated) << what;
+  EXPECT_EQ(one.stepCapRays, packed.stepCapRays) << what;
+  EXPECT_EQ(one.firstStepCapX, packed.firstStepCapX) << what;
+  EXPECT_EQ(one.firstStepCapY, packed.firstStepCapY) << what;
+  EXPECT_EQ(one.firstStepCapTet, packed.firstStepCapTet) << what;
+  return packed.cellSteps ? double(packed.packetSteps) / double(packed.cellSteps) : 0.0;
+}
+
+// A torus field on a grid, a TF of many control points with a transparent end (the walk
+// region skips the far corners), thin and thick pieces.
+TransferFunction torusTf(float scale) {
+  std::vector<TfPoint> pts;
+  for (int i = 0; i <= 16; ++i) {
+    const float s = -0.25f + 0.5f * float(i) / 16.0f;
+    const float tau = scale * (i == 16 ? 0.0f : (i % 5 == 3 ? 12.0f : 2.0f - 0.1f * float(i)));
+    pts.push_back(TfPoint{s, glm::vec3(0.2f + 0.05f * float(i), 0.8f - 0.04f * float(i), 0.5f), tau});
+  }
+  return TransferFunction(pts);
+}
+
+TetMesh torusGrid(uint32_t n) {
+  return test::gridMesh(n, GridSplit::Six, "t",
+                        [](const glm::dvec3& p) { return std::hypot(0.6 - std::hypot(p.x, p.y), p.z) - 0.25; });
+}
+
+TEST(Packets, SameFrameAsTheOneRayWalkOnAGrid) {
+  if (!Renderer::packetsAvailable()) std::printf("[ packets ] this CPU has no AVX2: both walks are the one-ray walk\n");
+  RenderFixture fx(torusGrid(24), torusTf(1.0f));
+  RenderSettings s;
+  s.background = glm::vec4(0.1f, 0.2f, 0.3f, 1.0f);
+  ASSERT_TRUE(fx.renderer->walkRegion(s));  // the far corners are skipped: walked-part boundaries
+  const Camera outside = test::lookAt({1.4, -2.1, 1.6}, 61, 47, 40.0);
+  const double share = expectSameFrame(*fx.renderer, outside, s, "perspective");
+  if (Renderer::packetsAvailable()) {
+    EXPECT_GT(share, 0.8);
+  }
+  expectSameFrame(*fx.renderer, test::lookAt({0.3, -2.5, 0.9}, 40, 40, 30.0, Projection::Orthographic, 1.6), s,
+                  "orthographic");
+  // From inside the mesh: the steps behind the eye and the clipped one are walkStep's.
+  expectSameFrame(*fx.renderer,
+                  Camera(Projection::Perspective, {0.45, -0.45, 0.3}, {0.0, 0.0, 0.0}, {0.0, 0.0, 1.0}, 70.0, 1.0, 40, 36),
+                  s, "eye inside");
+  RenderSettings all = s;
+  all.skipEmpty = false;
+  expectSameFrame(*fx.renderer, outside, all, "no empty-space skipping");
+  RenderSettings early = s;
+  early.earlyTermination = 0.3f;
+  expectSameFrame(*fx.renderer, outside, early, "early termination");
+  RenderSettings capped = s;
+  capped.maxSteps = 25;
+  expectSameFrame(*fx.renderer, outside, capped, "step cap");
+  RenderSettings tiles = s;
+  tiles.tileSize = 5;  // tiles of fewer pixels than lanes at the image's edge
+  expectSameFrame(*fx.renderer, outside, tiles, "small tiles");
+}
+
+TEST(Packets, ThickSegmentsAndOpaqueVolumes) {
+  // Opacities so high that most segments are too thick for the series (walkStep's general
+  // integrator) and rays terminate early, and the longer series in between.
+  for (float scale : {4.0f, 40.0f}) {
+    RenderFixture fx(torusGrid(14), torusTf(scale));
+    RenderSettings s;
+    expectSameFrame(*fx.renderer, test::lookAt({1.2, -1.9, 1.0}, 48, 40, 35.0), s,
+                    "opacity x" + std::to_string(int(scale)));
+  }
+}
+
+TEST(Packets, SameOnAnyThreadCount) {
+  RenderFixture fx(torusGrid(16), torusTf(1.0f));
+  RenderSettings s;
+  const Camera cam = test::lookAt({1.4, -2.1, 1.6}, 50, 40, 40.0);
+  std::vector<Frame> frames;
+  for (int threads : {1, 2, 8}) {
+    tbb::global_control gc(tbb::global_control::max_allowed_parallelism, threads);
+    RenderStats stats;
+    frames.push_back(fx.renderer->render(cam, s, stats));
+  }
+  for (size_t k = 1; k < frames.size(); ++k)
+    EXPECT_EQ(0, std::memcmp(frames[0].color.data(), frames[k].color.data(), frames[0].color.size() * 16));
+}
+
+TEST(Packets, NotUsedWhereTheyDoNotApply) {
+  RenderFixture fx(torusGrid(8), torusTf(1.0f));
+  RenderSettings s;
+  s.packets = false;
+  EXPECT_FALSE(fx.renderer->usesPackets(s));
+  s.packets = true;
+  s.isosurfaces = {IsoSpec{0.0f, glm::vec3(0.9f), 0.5f, {}}};
+  EXPECT_FALSE(fx.renderer->usesPackets(s));  // isosurfaces: the one-ray walk
+  s.isosurfaces.clear();
+  s.integrator = Integrator::Exact;
+  EXPECT_FALSE(fx.renderer->usesPackets(s));
+  s.integrator = Integrator::Table;
+  s.style = RenderStyle::Lines;
+  EXPECT_FALSE(fx.renderer->usesPackets(s));
+}
+
+// Non-convex meshes (re-entries through Embree), slivers, meshes from files.
+class DatasetPackets : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(DatasetPackets, SameFrameAsTheOneRayWalk) {
+  PHOTIC_REQUIRE_DATASETS(dir);
+  TetMesh mesh = loadMesh(dir + "/" + GetParam());
+  const std::vector<float>& v = mesh.fields.at(0).values;
+  const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+  std::vector<TfPoint> pts;
+  for (int i = 0; i <= 12; ++i)
+    pts.push_back(TfPoint{*lo + (*hi - *lo) * float(i) / 12.0f, glm::vec3(0.1f * float(i % 7), 0.5f, 0.9f - 0.06f * float(i)),
+                          i % 4 == 1 ? 0.0f : 1.5f + float(i % 3)});
+  RenderFixture fx(std::move(mesh), TransferFunction(pts));
+  RenderSettings s;
+  for (const glm::dvec3 eye : {glm::dvec3(1.3, -2.0, 1.1), glm::dvec3(-2.2, 0.4, -0.8)})
+    expectSameFrame(*fx.renderer, test::lookAt(eye, 72, 60, 35.0), s, GetParam());
+}
+
+INSTANTIATE_TEST_SUITE_P(Shared, DatasetPackets,
+                         ::testing::Values("torso/torso_laplace.off", "oxygen_post/post.off", "bluntfin/bluntfin.off"),
+                         [](const auto& info) {
+                           std::string s = info.param;
+                           for (char& ch : s)
+                             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+                           return s;
+                         });
+
+}  // namespace
+}  // namespace photic
