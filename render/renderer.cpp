@@ -486,13 +486,14 @@ PHOTIC_WALK_CLONES void Renderer::traceRay(const Ray& ray, float tStart, const R
 // ---------------------------------------------------------------------------------------
 // The packet walk: 8 rays side by side in the lanes of AVX2 registers, each in its own cell
 // (no coherence needed: the loads are gathers). One vector step does for every lane what
-// walkStep() does in the common case: a cell inside the walked part, a thin segment within
-// the lane's TF piece, in front of the eye. A lane whose step is anything else (the mesh's
-// boundary or the walked part's, a TF control point, a thick segment, an ambiguous exit, the
-// eye, the step cap) has that step done by walkStep() itself and goes back to its lane. The
-// vector step computes what walkStep() computes, operation for operation, in the same order
-// and without FMA (this file is built with -ffp-contract=off): the images are bit for bit
-// those of the one-ray walk (tests/test_packets.cpp).
+// walkStep() does in the common case: a cell inside the walked part, in front of the eye, a
+// thin segment within the lane's TF piece or across one control point. A lane whose step is
+// anything else (the mesh's boundary or the walked part's, a thick segment, more than one
+// control point, an ambiguous exit, the eye, the step cap) has that step done by walkStep()
+// itself and goes back to its lane. The vector step computes what walkStep() computes,
+// operation for operation, in the same order and without FMA (this file is built with
+// -ffp-contract=off): the images are bit for bit those of the one-ray walk
+// (tests/render/packets_test.cpp). Lanes refill from the tile's next pixels as rays finish.
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__)
 #define PHOTIC_HAVE_PACKETS 1
 #else
