@@ -88,7 +88,8 @@ class PreIntegrator {
     bool transparent;          // tau = 0 all over the piece: the segment adds nothing
   };
   // For the walk's vector code (Renderer::tracePackets), which integrates thin segments
-  // within one piece as thinSegment() does, bit for bit, and leaves the rest to segment().
+  // within one piece or across one control point as segment() does, bit for bit, and hands
+  // the rest to segment().
   const Piece& piece(int i) const { return pieces_[size_t(i)]; }
   int pieceCount() const { return static_cast<int>(pieces_.size()); }
 

@@ -188,7 +188,7 @@ class Renderer {
   void traceRay(const Ray& ray, float tStart, const RenderSettings& s, const View& view, const WalkRegion* region,
                 PixelOut& out, RenderStats& stats, std::vector<TraceStep>* log) const;
   // One ray's walk between two of its steps: traceRay() is beginWalk() and then walkStep()
-  // until it returns false; the packet walk (tracePackets) keeps 16 of them side by side and
+  // until it returns false; the packet walk (tracePackets) keeps 8 of them side by side and
   // hands a lane to walkStep() for the steps its vector code does not take.
   struct Walk;
   template <bool kIso>

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -31,6 +32,12 @@ std::string datasetsDir() {
 std::string testDataDir() { return PHOTIC_TEST_DATA_DIR; }
 std::string sourceDir() { return PHOTIC_SOURCE_DIR; }
 std::string photicBinary() { return PHOTIC_BINARY; }
+
+std::string testName(std::string s) {
+  for (char& ch : s)
+    if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+  return s;
+}
 
 std::string tempDir(const std::string& name) {
   auto dir = std::filesystem::temp_directory_path() / ("photic_test_" + name + "_" + std::to_string(::getpid()));

@@ -14,6 +14,8 @@ bool underCi();
 std::string testDataDir();   // tests/data
 std::string sourceDir();     // repository root
 std::string photicBinary();  // the built photic executable
+// s with every character but letters and digits made '_': a test name from a path.
+std::string testName(std::string s);
 // A fresh temporary folder for one test.
 std::string tempDir(const std::string& name);
 // Writes text to path (a scene, a table) and returns path.

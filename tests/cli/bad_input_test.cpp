@@ -36,12 +36,7 @@ TEST_P(BadInput, ClearOneLineErrorAndExitCode2) {
   EXPECT_TRUE(r.out.empty()) << r.out;
 }
 
-std::string caseName(const ::testing::TestParamInfo<std::string>& info) {
-  std::string s = info.param;
-  for (char& c : s)
-    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-  return s;
-}
+std::string caseName(const ::testing::TestParamInfo<std::string>& info) { return test::testName(info.param); }
 
 INSTANTIATE_TEST_SUITE_P(Corpus, BadInput, ::testing::ValuesIn(corpus()), caseName);
 GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(BadInput);

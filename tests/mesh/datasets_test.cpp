@@ -61,12 +61,7 @@ TEST_P(Datasets, CountsAndInvariants) {
   test::expectMeshInvariants(mesh);
 }
 
-std::string caseName(const ::testing::TestParamInfo<DatasetCase>& info) {
-  std::string s = info.param.path;
-  for (char& ch : s)
-    if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
-  return s;
-}
+std::string caseName(const ::testing::TestParamInfo<DatasetCase>& info) { return test::testName(info.param.path); }
 
 INSTANTIATE_TEST_SUITE_P(Shared, Datasets, ::testing::ValuesIn(kCases), caseName);
 

@@ -54,12 +54,7 @@ INSTANTIATE_TEST_SUITE_P(Shared, DatasetChords,
                                            "disk_out_ref/disk_out_ref.off", "torso/torso_laplace.off",
                                            "torso/heart_tmp.off", "vtk_post/post.vtk", "vtk_small/tetraMesh.vtk",
                                            "vtk_small/Tetrahedron.vtu"),
-                         [](const auto& info) {
-                           std::string s = info.param;
-                           for (char& ch : s)
-                             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
-                           return s;
-                         });
+                         [](const auto& info) { return test::testName(info.param); });
 
 }  // namespace
 }  // namespace photic

@@ -57,12 +57,7 @@ TEST_P(Golden, MatchesReference) {
 INSTANTIATE_TEST_SUITE_P(Scenes, Golden,
                          ::testing::Values(GoldenCase{"torus.json", "torus_128.png", false, 2e-3, 0.05},
                                            GoldenCase{"vtk_post.json", "vtk_post_128.png", true, 2e-3, 0.05}),
-                         [](const auto& info) {
-                           std::string s = info.param.reference;
-                           for (char& ch : s)
-                             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
-                           return s;
-                         });
+                         [](const auto& info) { return test::testName(info.param.reference); });
 
 }  // namespace
 }  // namespace photic

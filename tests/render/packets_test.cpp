@@ -162,12 +162,7 @@ TEST_P(DatasetPackets, SameFrameAsTheOneRayWalk) {
 
 INSTANTIATE_TEST_SUITE_P(Shared, DatasetPackets,
                          ::testing::Values("torso/torso_laplace.off", "oxygen_post/post.off", "bluntfin/bluntfin.off"),
-                         [](const auto& info) {
-                           std::string s = info.param;
-                           for (char& ch : s)
-                             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
-                           return s;
-                         });
+                         [](const auto& info) { return test::testName(info.param); });
 
 }  // namespace
 }  // namespace photic
