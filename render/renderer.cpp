@@ -511,8 +511,9 @@ bool Renderer::packetsAvailable() {
 
 bool Renderer::usesPackets(const RenderSettings& s) const {
   // Gathers index the records and vertices with 32-bit offsets.
-  return s.packets && packetsAvailable() && s.drawsVolume() && s.isosurfaces.empty() &&
-         s.integrator == Integrator::Table && cells_.size() < (size_t(1) << 28) &&
+  const bool volume = s.drawsVolume();
+  return s.packets && packetsAvailable() && (volume || !s.isosurfaces.empty()) &&
+         (!volume || s.integrator == Integrator::Table) && cells_.size() < (size_t(1) << 28) &&
          vertices_.size() < (size_t(1) << 29);
 }
 
@@ -547,6 +548,8 @@ struct alignas(32) Renderer::Lanes {
   F e[3];
   U tet, face, steps;
   F tIn, sIn, tStart;
+  U pg[3];  // the entry point as walkStep's FacePoint: vertex ids and weights (isosurface normals)
+  F pw[3];
   F acc[4];
   U piece;        // the TF piece of sIn
   PieceSlots p;   // its record
@@ -647,6 +650,7 @@ struct PieceLanes {
 
 }  // namespace
 
+template <bool kVolume, bool kIso>
 void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const View& view,
                             const WalkRegion* region, int x0, int y0, int x1, int y1, Frame& frame,
                             RenderStats& stats) const {
@@ -658,6 +662,10 @@ void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const
   Lanes L{};
   Walk walks[N];
   PixelOut outs[N];
+  // Each lane its own hint for the line test (PelHint): the result stays independent of the
+  // thread count (the lanes' schedule is fixed per tile).
+  PelHint hints[N];
+  const int isoCount = kIso ? static_cast<int>(s.isosurfaces.size()) : 0;
   int pixel[N];
   int next = 0;
   int firstCap = -1;  // the tile's first pixel (in pixel order) stopped by the step cap
@@ -684,9 +692,7 @@ void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const
         stats.firstStepCapTet = out.stepCapTet;
       }
     }
-    glm::vec4 col = out.acc;
-    col += (1.0f - col.a) * glm::vec4(glm::vec3(bg) * bg.a, bg.a);
-    frame.color[size_t(y) * size_t(frame.width) + size_t(x)] = col;
+    writePixel(frame, size_t(y) * size_t(frame.width) + size_t(x), out, bg);
   };
   // Lane i from walks[i], its piece looked up when not known.
   auto toLane = [&](int i) {
@@ -710,6 +716,12 @@ void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const
     L.sIn[i] = w.sIn;
     L.tStart[i] = w.tStart;
     for (int k = 0; k < 4; ++k) L.acc[k][i] = w.acc[k];
+    if constexpr (kIso)
+      for (int k = 0; k < 3; ++k) {
+        L.pg[k][i] = int32_t(w.pIn.g[k]);
+        L.pw[k][i] = w.pIn.w[k];
+      }
+    if constexpr (!kVolume) return;
     // segment() with the piece unknown looks it up from the segment's start: the same piece.
     if (w.piece < 0) w.piece = pre_.pieceOf(w.sIn);
     L.piece[i] = w.piece;
@@ -729,6 +741,11 @@ void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const
     w.sIn = L.sIn[i];
     w.piece = L.piece[i];
     for (int k = 0; k < 4; ++k) w.acc[k] = L.acc[k][i];
+    if constexpr (kIso)
+      for (int k = 0; k < 3; ++k) {
+        w.pIn.g[k] = uint32_t(L.pg[k][i]);
+        w.pIn.w[k] = L.pw[k][i];
+      }
   };
   // The ray of the tile's next pixel into lane i; false when the tile has no more.
   auto fill = [&](int i) {
@@ -739,7 +756,8 @@ void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const
       ++stats.rays;
       walks[i] = Walk{};
       outs[i] = PixelOut{};
-      if (beginWalk<false>(Ray{ray.origin - back * ray.direction, ray.direction}, back, entry, walks[i], stats)) {
+      outs[i].pelHint = &hints[i];
+      if (beginWalk<kIso>(Ray{ray.origin - back * ray.direction, ray.direction}, back, entry, walks[i], stats)) {
         pixel[i] = p;
         toLane(i);
         return true;
@@ -850,43 +868,55 @@ void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const
     ok = land(ok, PHOTIC_CMP(tOut, tStart, _CMP_GT_OQ));       // in front of the eye
     ok = land(ok, PHOTIC_CMP(tIn, tStart, _CMP_NLT_UQ));       // not clipped at the eye
     ok = land(ok, PHOTIC_CMP(acc[3], et, _CMP_LT_OQ));         // composited at all
-    // The segment's integral: PreIntegrator::segment's fast paths, within the lane's piece or
-    // across one control point into the next piece; anything else is walkStep's.
-    const vf len = sub(tOut, tIn);
-    ok = land(ok, PHOTIC_CMP(len, zero, _CMP_GT_OQ));
-    const PieceLanes P = PieceLanes::load(L.p);
-    const vf inPiece = land(PHOTIC_CMP(sOut, P.f[kLo], _CMP_GE_OQ), PHOTIC_CMP(sOut, P.f[kHi], _CMP_LT_OQ));
-    vf out[4];
-    vf segOk = land(inPiece, thinSegment(P, sIn, sOut, len, land(ok, inPiece), out));
-    const vf crossing = landnot(ok, inPiece);
-    vi j = ldi(L.piece);
-    PieceLanes Q;
-    const bool anyCrossing = bits(crossing) != 0;
-    if (anyCrossing) {
-      // Into the next piece up or down: split at the control point, each part by the series.
-      const vf up = PHOTIC_CMP(sOut, P.f[kHi], _CMP_GE_OQ);
-      j = _mm256_add_epi32(j, blendi(up, ci(-1), ci(1)));
-      const vf validJ = land(crossing, landnot(asf(_mm256_cmpgt_epi32(pieceCount, j)), asf(_mm256_cmpgt_epi32(ci(0), j))));
-      Q = PieceLanes::gather(pieceTable.data(), int(pieces), j, validJ);
-      const vf qIn = land(PHOTIC_CMP(sOut, Q.f[kLo], _CMP_GE_OQ), PHOTIC_CMP(sOut, Q.f[kHi], _CMP_LT_OQ));
-      const vf split = blend(up, P.f[kLo], P.f[kHi]);
-      const vf d0 = mul(len, _mm256_div_ps(sub(split, sIn), sub(sOut, sIn))), d1 = sub(len, d0);
-      const vf want = land(validJ, qIn);
-      vf front[4], back[4];
-      const vf frontOk = thinSegment(P, sIn, split, d0, want, front);
-      const vf backOk = thinSegment(Q, split, sOut, d1, want, back);
-      const vf crossOk = land(land(want, land(frontOk, backOk)),
-                              land(PHOTIC_CMP(d0, zero, _CMP_GT_OQ), PHOTIC_CMP(d1, zero, _CMP_GT_OQ)));
-      // front + (1 - front.a) back
-      const vf keepFront = sub(one, front[3]);
-      for (int k = 0; k < 4; ++k) out[k] = blend(crossing, out[k], add(front[k], mul(keepFront, back[k])));
-      segOk = lor(segOk, crossOk);
+    if constexpr (kIso) {
+      // A segment that crosses an isovalue is walkStep's (the hit's shading, the line test).
+      for (int k = 0; k < isoCount; ++k) {
+        const vf value = c(s.isosurfaces[size_t(k)].value);
+        ok = landnot(ok, _mm256_xor_ps(PHOTIC_CMP(sIn, value, _CMP_GE_OQ), PHOTIC_CMP(sOut, value, _CMP_GE_OQ)));
+      }
     }
-    ok = land(ok, segOk);
-    // composite(acc, C): acc += (1 - acc.a) C.
-    const vf keep = sub(one, acc[3]);
-    for (int k = 0; k < 4; ++k) acc[k] = blend(ok, acc[k], add(acc[k], mul(keep, out[k])));
-    const vf done = land(ok, PHOTIC_CMP(acc[3], et, _CMP_GE_OQ));
+    vf done = zero, crossing = zero;  // early termination; into the next TF piece
+    vi j = ci(0);                     // that piece
+    PieceLanes Q;
+    bool anyCrossing = false;
+    if constexpr (kVolume) {
+      // The segment's integral: PreIntegrator::segment's fast paths, within the lane's piece or
+      // across one control point into the next piece; anything else is walkStep's.
+      const vf len = sub(tOut, tIn);
+      ok = land(ok, PHOTIC_CMP(len, zero, _CMP_GT_OQ));
+      const PieceLanes P = PieceLanes::load(L.p);
+      const vf inPiece = land(PHOTIC_CMP(sOut, P.f[kLo], _CMP_GE_OQ), PHOTIC_CMP(sOut, P.f[kHi], _CMP_LT_OQ));
+      vf out[4];
+      vf segOk = land(inPiece, thinSegment(P, sIn, sOut, len, land(ok, inPiece), out));
+      crossing = landnot(ok, inPiece);
+      j = ldi(L.piece);
+      anyCrossing = bits(crossing) != 0;
+      if (anyCrossing) {
+        // Into the next piece up or down: split at the control point, each part by the series.
+        const vf up = PHOTIC_CMP(sOut, P.f[kHi], _CMP_GE_OQ);
+        j = _mm256_add_epi32(j, blendi(up, ci(-1), ci(1)));
+        const vf validJ = land(crossing, landnot(asf(_mm256_cmpgt_epi32(pieceCount, j)), asf(_mm256_cmpgt_epi32(ci(0), j))));
+        Q = PieceLanes::gather(pieceTable.data(), int(pieces), j, validJ);
+        const vf qIn = land(PHOTIC_CMP(sOut, Q.f[kLo], _CMP_GE_OQ), PHOTIC_CMP(sOut, Q.f[kHi], _CMP_LT_OQ));
+        const vf split = blend(up, P.f[kLo], P.f[kHi]);
+        const vf d0 = mul(len, _mm256_div_ps(sub(split, sIn), sub(sOut, sIn))), d1 = sub(len, d0);
+        const vf want = land(validJ, qIn);
+        vf front[4], back[4];
+        const vf frontOk = thinSegment(P, sIn, split, d0, want, front);
+        const vf backOk = thinSegment(Q, split, sOut, d1, want, back);
+        const vf crossOk = land(land(want, land(frontOk, backOk)),
+                                land(PHOTIC_CMP(d0, zero, _CMP_GT_OQ), PHOTIC_CMP(d1, zero, _CMP_GT_OQ)));
+        // front + (1 - front.a) back
+        const vf keepFront = sub(one, front[3]);
+        for (int k = 0; k < 4; ++k) out[k] = blend(crossing, out[k], add(front[k], mul(keepFront, back[k])));
+        segOk = lor(segOk, crossOk);
+      }
+      ok = land(ok, segOk);
+      // composite(acc, C): acc += (1 - acc.a) C.
+      const vf keep = sub(one, acc[3]);
+      for (int k = 0; k < 4; ++k) acc[k] = blend(ok, acc[k], add(acc[k], mul(keep, out[k])));
+      done = land(ok, PHOTIC_CMP(acc[3], et, _CMP_GE_OQ));
+    }
     const vf moved = landnot(ok, done);
 
     // Commit the lanes the vector step took: colour and step count for all of them; the next
@@ -916,6 +946,17 @@ void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const
       sti(L.rid[k], o, vidBiased);
       st(L.e[k], land(moved, lor(isO[k], isX[k])), blend(isX[k], dY, negDX));
     }
+    if constexpr (kIso) {
+      // pOut = (v, x, y) with the crossing's weights becomes the next cell's pIn.
+      const vi xid = _mm256_xor_si256(blendi(m1, blendi(m0, rid[0], rid[1]), rid[2]), bias);
+      const vi yid = _mm256_xor_si256(blendi(m2, blendi(m1, rid[0], rid[1]), rid[2]), bias);
+      sti(L.pg[0], moved, vid);
+      sti(L.pg[1], moved, xid);
+      sti(L.pg[2], moved, yid);
+      st(L.pw[0], moved, w0);
+      st(L.pw[1], moved, w1);
+      st(L.pw[2], moved, w2);
+    }
     for (uint32_t m = uint32_t(doneBits); m; m &= m - 1) {
       const int i = __builtin_ctz(m);
       fromLane(i);
@@ -927,7 +968,7 @@ void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const
     for (uint32_t m = uint32_t(bits(lv)) & ~uint32_t(okBits); m; m &= m - 1) {
       const int i = __builtin_ctz(m);
       fromLane(i);
-      if (walkStep<true, false, false, false>(walks[i], s, view, region, entry, outs[i], stats, nullptr)) {
+      if (walkStep<kVolume, kIso, false, false>(walks[i], s, view, region, entry, outs[i], stats, nullptr)) {
         toLane(i);
       } else {
         finish(i);
@@ -942,6 +983,7 @@ void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const
 #pragma GCC diagnostic pop
 #pragma GCC pop_options
 #else
+template <bool kVolume, bool kIso>
 void Renderer::tracePackets(const Camera&, const RenderSettings&, const View&, const WalkRegion*, int, int, int, int,
                             Frame&, RenderStats&) const {
   throw Error("the packet walk is not built for this platform");
@@ -962,6 +1004,22 @@ void Renderer::dispatch(const Ray& ray, float tStart, const RenderSettings& s, c
     traceRay<false, true, false>(ray, tStart, s, view, region, out, stats, nullptr);
   } else {
     traceRay<false, false, false>(ray, tStart, s, view, region, out, stats, nullptr);
+  }
+}
+
+void Renderer::writePixel(Frame& frame, size_t i, const PixelOut& out, const glm::vec4& bg) const {
+  glm::vec4 c = out.acc;
+  c += (1.0f - c.a) * glm::vec4(glm::vec3(bg) * bg.a, bg.a);
+  frame.color[i] = c;
+  if (out.iso >= 0) {
+    frame.depth[i] = out.depth / static_cast<float>(mesh_.normalization.scale);
+    frame.normal[i] = out.normal;
+    frame.isoId[i] = out.iso;
+  }
+  if (!frame.lineMask.empty()) {
+    frame.lineMask[i] = out.line ? 1 : 0;
+    frame.lineStrength[i] = out.lineStrength;
+    frame.lineScaled[i] = out.lineScaled;
   }
 }
 
@@ -1000,11 +1058,17 @@ Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStat
       RenderStats& st = tileStats[size_t(ti)];
       const int x0 = (ti % tilesX) * tile, y0 = (ti / tilesX) * tile;
       PelHint hint;
-      if (packets)
-        tracePackets(camera, s, view, region.get(), x0, y0, std::min(W, x0 + tile), std::min(H, y0 + tile), frame, st);
-      else
-      for (int y = y0; y < std::min(H, y0 + tile); ++y)
-        for (int x = x0; x < std::min(W, x0 + tile); ++x) {
+      const int x1 = std::min(W, x0 + tile), y1 = std::min(H, y0 + tile);
+      if (packets) {
+        if (!s.drawsVolume())
+          tracePackets<false, true>(camera, s, view, region.get(), x0, y0, x1, y1, frame, st);
+        else if (!s.isosurfaces.empty())
+          tracePackets<true, true>(camera, s, view, region.get(), x0, y0, x1, y1, frame, st);
+        else
+          tracePackets<true, false>(camera, s, view, region.get(), x0, y0, x1, y1, frame, st);
+      } else {
+      for (int y = y0; y < y1; ++y)
+        for (int x = x0; x < x1; ++x) {
           Ray ray = camera.ray(x + 0.5, y + 0.5);
           float back = startDistance(ray);
           Ray walk{ray.origin - back * ray.direction, ray.direction};
@@ -1020,21 +1084,9 @@ Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStat
             }
             ++st.stepCapRays;
           }
-          const size_t i = size_t(y) * W + x;
-          glm::vec4 c = out.acc;
-          c += (1.0f - c.a) * glm::vec4(glm::vec3(bg) * bg.a, bg.a);
-          frame.color[i] = c;
-          if (out.iso >= 0) {
-            frame.depth[i] = out.depth / static_cast<float>(mesh_.normalization.scale);
-            frame.normal[i] = out.normal;
-            frame.isoId[i] = out.iso;
-          }
-          if (lines) {
-            frame.lineMask[i] = out.line ? 1 : 0;
-            frame.lineStrength[i] = out.lineStrength;
-            frame.lineScaled[i] = out.lineScaled;
-          }
+          writePixel(frame, size_t(y) * W + x, out, bg);
         }
+      }
       const int done = tilesDone.fetch_add(1, std::memory_order_relaxed) + 1;
       if (progress && !reporting.test_and_set(std::memory_order_acquire)) {
         progress(done, totalTiles);

@@ -134,7 +134,7 @@ class Renderer {
 
   const EntryScene& entryScene() const { return entry_; }
   // Whether this CPU runs the packet walk (AVX2), and whether a frame with these
-  // settings uses it: volume only (no isosurfaces), the table integrator, settings.packets.
+  // settings uses it: settings.packets, and the table integrator when the volume is drawn.
   static bool packetsAvailable();
   bool usesPackets(const RenderSettings& settings) const;
 
@@ -200,11 +200,14 @@ class Renderer {
                 PixelOut& out, RenderStats& stats, std::vector<TraceStep>* log) const;
   // The pixels [x0, x1) x [y0, y1) of a frame that usesPackets(), 8 rays at a time.
   struct Lanes;
+  template <bool kVolume, bool kIso>
   void tracePackets(const Camera& camera, const RenderSettings& s, const View& view, const WalkRegion* region,
                     int x0, int y0, int x1, int y1, Frame& frame, RenderStats& stats) const;
   void dispatch(const Ray& ray, float tStart, const RenderSettings& s, const View& view, const WalkRegion* region,
                 PixelOut& out, RenderStats& stats, std::vector<TraceStep>* log) const;
   float startDistance(const Ray& ray) const;
+  // Pixel i of the frame from a ray's result, over the background bg.
+  void writePixel(Frame& frame, size_t i, const PixelOut& out, const glm::vec4& bg) const;
   double facePlaneT(const Ray& ray, uint32_t faceCode) const;
   float boundaryT(const glm::vec3& origin, const glm::vec3& direction, uint32_t faceCode, float fallback) const;
 

@@ -38,6 +38,18 @@ double expectSameFrame(const Renderer& renderer, const Camera& cam, RenderSettin
     }
   EXPECT_EQ(differing, 0u) << what << ": first at pixel " << first % size_t(cam.width()) << ","
                            << first / size_t(cam.width());
+  auto sameBytes = [](const auto& x, const auto& y) {
+    return x.size() == y.size() && (x.empty() || std::memcmp(x.data(), y.data(), x.size() * sizeof(x[0])) == 0);
+  };
+  EXPECT_TRUE(sameBytes(a.depth, b.depth)) << what;
+  EXPECT_TRUE(sameBytes(a.normal, b.normal)) << what;
+  EXPECT_EQ(a.isoId, b.isoId) << what;
+  EXPECT_EQ(a.lineMask, b.lineMask) << what;
+  EXPECT_TRUE(sameBytes(a.lineStrength, b.lineStrength)) << what;
+  EXPECT_TRUE(sameBytes(a.lineScaled, b.lineScaled)) << what;
+  EXPECT_EQ(one.isoHits, packed.isoHits) << what;
+  EXPECT_EQ(one.pel.evaluations, packed.pel.evaluations) << what;
+  EXPECT_EQ(one.pel.lines, packed.pel.lines) << what;
   EXPECT_EQ(one.rays, packed.rays) << what;
   EXPECT_EQ(one.raysInMesh, packed.raysInMesh) << what;
   EXPECT_EQ(one.cellSteps, packed.cellSteps) << what;
@@ -101,6 +113,30 @@ TEST(Packets, SameFrameAsTheOneRayWalkOnAGrid) {
   expectSameFrame(*fx.renderer, outside, tiles, "small tiles");
 }
 
+TEST(Packets, SameFrameWithIsosurfacesAndLines) {
+  RenderFixture fx(torusGrid(24), torusTf(1.0f));
+  RenderSettings s;
+  s.isosurfaces = {IsoSpec{0.0f, glm::vec3(0.9f, 0.8f, 0.7f), 0.6f, {}}, IsoSpec{0.12f, glm::vec3(0.5f, 0.6f, 1.0f), 0.3f, {}}};
+  s.lights = {LightSpec{}};
+  const Camera outside = test::lookAt({1.4, -2.1, 1.6}, 61, 47, 40.0);
+  const double share = expectSameFrame(*fx.renderer, outside, s, "volume and isosurfaces");
+  if (Renderer::packetsAvailable()) {
+    EXPECT_GT(share, 0.8);
+  }
+  expectSameFrame(*fx.renderer,
+                  Camera(Projection::Perspective, {0.45, -0.45, 0.3}, {0.0, 0.0, 0.0}, {0.0, 0.0, 1.0}, 70.0, 1.0, 40, 36),
+                  s, "isosurfaces, eye inside");
+  RenderSettings isoOnly = s;
+  isoOnly.volume = false;
+  expectSameFrame(*fx.renderer, outside, isoOnly, "isosurfaces only");
+  // Photic extremum lines on the first isosurface, shaded and in the lines style.
+  RenderSettings lines = s;
+  lines.isosurfaces[0].pel.enabled = true;
+  expectSameFrame(*fx.renderer, test::lookAt({1.4, -2.1, 1.6}, 96, 80, 40.0), lines, "lines");
+  lines.style = RenderStyle::Lines;
+  expectSameFrame(*fx.renderer, test::lookAt({1.4, -2.1, 1.6}, 96, 80, 40.0), lines, "lines style");
+}
+
 TEST(Packets, ThickSegmentsAndOpaqueVolumes) {
   // Opacities so high that most segments are too thick for the series (walkStep's general
   // integrator) and rays terminate early, and the longer series in between.
@@ -132,14 +168,13 @@ TEST(Packets, NotUsedWhereTheyDoNotApply) {
   s.packets = false;
   EXPECT_FALSE(fx.renderer->usesPackets(s));
   s.packets = true;
-  s.isosurfaces = {IsoSpec{0.0f, glm::vec3(0.9f), 0.5f, {}}};
-  EXPECT_FALSE(fx.renderer->usesPackets(s));  // isosurfaces: the one-ray walk
-  s.isosurfaces.clear();
+  EXPECT_EQ(fx.renderer->usesPackets(s), Renderer::packetsAvailable());
   s.integrator = Integrator::Exact;
-  EXPECT_FALSE(fx.renderer->usesPackets(s));
-  s.integrator = Integrator::Table;
-  s.style = RenderStyle::Lines;
-  EXPECT_FALSE(fx.renderer->usesPackets(s));
+  EXPECT_FALSE(fx.renderer->usesPackets(s));  // the exact integrator: the one-ray walk
+  s.volume = false;
+  EXPECT_FALSE(fx.renderer->usesPackets(s));  // nothing to draw
+  s.isosurfaces = {IsoSpec{0.0f, glm::vec3(0.9f), 0.5f, {}}};
+  EXPECT_EQ(fx.renderer->usesPackets(s), Renderer::packetsAvailable());  // isosurfaces alone: no integral
 }
 
 // Non-convex meshes (re-entries through Embree), slivers, meshes from files.
