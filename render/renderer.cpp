@@ -209,6 +209,24 @@ float Renderer::startDistance(const Ray& ray) const {
   return back + 1e-3f;
 }
 
+[[gnu::always_inline]] inline bool Renderer::hitsBounds(const Ray& ray) const {
+  // The bounds grown by 1e-4 (unit-cube lengths; the mesh spans about 1): rounding in the
+  // slab test cannot cull a ray Embree would find entering the mesh.
+  float t0 = 0.0f, t1 = INFINITY;
+  for (int k = 0; k < 3; ++k) {
+    const float lo = boundsLo_[k] - 1e-4f, hi = boundsHi_[k] + 1e-4f, o = ray.origin[k], d = ray.direction[k];
+    if (d == 0.0f) {
+      if (o < lo || o > hi) return false;
+      continue;
+    }
+    float ta = (lo - o) / d, tb = (hi - o) / d;
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+  }
+  return t0 <= t1 * 1.0001f + 1e-4f;
+}
+
 Renderer::View Renderer::makeView(const Camera& camera) {
   View v;
   v.eye = glm::vec3(camera.eye());
@@ -299,6 +317,9 @@ template <bool kIso>
 template <bool kIso>
 [[gnu::always_inline]] inline bool Renderer::beginWalk(const Ray& ray, float tStart, const EntryScene& entry, Walk& w,
                                                        RenderStats& stats) const {
+  // A ray that misses the mesh's bounds misses its boundary: no Embree query (on the small
+  // meshes most of the image's rays miss, and a slab test costs a tenth of a query).
+  if (!hitsBounds(ray)) return false;
   EntryHit hit;
   ++stats.entryQueries;
   if (!entry.next(ray.origin, ray.direction, 0.0f, kBoundary, hit)) return false;

@@ -206,6 +206,8 @@ class Renderer {
   void dispatch(const Ray& ray, float tStart, const RenderSettings& s, const View& view, const WalkRegion* region,
                 PixelOut& out, RenderStats& stats, std::vector<TraceStep>* log) const;
   float startDistance(const Ray& ray) const;
+  // Whether the ray (from its origin on) passes through the mesh's bounding box.
+  bool hitsBounds(const Ray& ray) const;
   // Pixel i of the frame from a ray's result, over the background bg.
   void writePixel(Frame& frame, size_t i, const PixelOut& out, const glm::vec4& bg) const;
   double facePlaneT(const Ray& ray, uint32_t faceCode) const;
