@@ -704,6 +704,7 @@ void fields(Io& io, RenderDesc& r) {
   io.field("tile_size", r.tileSize, closed(1, 1024));
   io.field("max_steps", r.maxSteps, closed(1, INT_MAX));
   io.field("skip_empty", r.skipEmpty);
+  io.field("skip_margin", r.skipMargin, closed(0, 64));
   io.field("packets", r.packets);
 }
 

@@ -154,6 +154,7 @@ struct RenderDesc {
   int tileSize = 16;
   int maxSteps = 1 << 20;  // per ray: a bug becomes a diagnostic, not a hang
   bool skipEmpty = true;   // jump over tets that add nothing (Renderer: empty-space skipping)
+  int skipMargin = 0;      // layers of those tets next to the others walked anyway
   bool packets = true;     // volume-only frames walk 8 rays at a time in AVX2 lanes (Renderer::tracePackets)
 };
 

@@ -1128,10 +1128,6 @@ uint64_t Renderer::ownBytes() const {
   return bytes;
 }
 
-namespace {
-// Layers of skippable tets next to the walked ones that are walked anyway (walkRegion()).
-constexpr int kSkipMargin = 4;
-}  // namespace
 
 std::shared_ptr<const Renderer::WalkRegion> Renderer::walkRegion(const RenderSettings& s) const {
   if (!s.skipEmpty) return nullptr;
@@ -1148,6 +1144,7 @@ std::shared_ptr<const Renderer::WalkRegion> Renderer::walkRegion(const RenderSet
     }
   key += '|';
   for (const IsoSpec& iso : s.isosurfaces) addFloat(iso.value);
+  key += '|' + std::to_string(s.skipMargin);
   // Built outside the lock: the build runs TBB tasks, and a thread waiting for them may take
   // up another frame's render (sweep --jobs), which would then wait for this lock.
   {
@@ -1177,10 +1174,10 @@ std::shared_ptr<const Renderer::WalkRegion> Renderer::walkRegion(const RenderSet
       region->walkBits[w] = bits;
     }
   });
-  // Grown by a few layers of tets: an Embree query costs about what 15 steps do, so a gap of
-  // a few tets (a thin transparent sheet) is cheaper to walk than to jump. The walk crosses
-  // the added tets at no cost to the picture (they add exactly nothing).
-  for (int layer = 0; layer < kSkipMargin; ++layer) {
+  // Grown by skipMargin layers of tets (none by default): a gap of a few tets (a thin
+  // transparent sheet) can be cheaper to walk than to jump with an Embree query. The walk
+  // crosses the added tets at no cost to the picture (they add exactly nothing).
+  for (int layer = 0; layer < s.skipMargin; ++layer) {
     std::vector<uint32_t> grown = region->walkBits;
     tbb::parallel_for(tbb::blocked_range<size_t>(0, grown.size(), 1024), [&](const tbb::blocked_range<size_t>& r) {
       for (size_t w = r.begin(); w != r.end(); ++w) {
@@ -1317,6 +1314,7 @@ RenderSettings makeRenderSettings(const SceneDesc& scene, const Normalization& n
   s.tileSize = scene.render.tileSize;
   s.maxSteps = scene.render.maxSteps;
   s.skipEmpty = scene.render.skipEmpty;
+  s.skipMargin = scene.render.skipMargin;
   s.packets = scene.render.packets;
   return s;
 }

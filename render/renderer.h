@@ -55,6 +55,7 @@ struct RenderSettings {
   int tileSize = 16;
   int maxSteps = 1 << 20;
   bool skipEmpty = true;  // empty-space skipping (Renderer::WalkRegion)
+  int skipMargin = 0;     // layers of skippable tets walked anyway around the walked ones
   // The walk of volume-only frames 8 rays at a time in AVX2 lanes where the CPU has it
   // (Renderer::tracePackets); the same image bit for bit as the one-ray walk.
   bool packets = true;
