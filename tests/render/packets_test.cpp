@@ -77,6 +77,11 @@ TransferFunction torusTf(float scale) {
   return TransferFunction(pts);
 }
 
+// An eye in a corner of the grid, inside the mesh.
+Camera eyeInTheMesh() {
+  return Camera(Projection::Perspective, {0.45, -0.45, 0.3}, {0.0, 0.0, 0.0}, {0.0, 0.0, 1.0}, 70.0, 1.0, 40, 36);
+}
+
 TetMesh torusGrid(uint32_t n) {
   return test::gridMesh(n, GridSplit::Six, "t",
                         [](const glm::dvec3& p) { return std::hypot(0.6 - std::hypot(p.x, p.y), p.z) - 0.25; });
@@ -96,9 +101,7 @@ TEST(Packets, SameFrameAsTheOneRayWalkOnAGrid) {
   expectSameFrame(*fx.renderer, test::lookAt({0.3, -2.5, 0.9}, 40, 40, 30.0, Projection::Orthographic, 1.6), s,
                   "orthographic");
   // From inside the mesh: the steps behind the eye and the clipped one are walkStep's.
-  expectSameFrame(*fx.renderer,
-                  Camera(Projection::Perspective, {0.45, -0.45, 0.3}, {0.0, 0.0, 0.0}, {0.0, 0.0, 1.0}, 70.0, 1.0, 40, 36),
-                  s, "eye inside");
+  expectSameFrame(*fx.renderer, eyeInTheMesh(), s, "eye inside");
   RenderSettings all = s;
   all.skipEmpty = false;
   expectSameFrame(*fx.renderer, outside, all, "no empty-space skipping");
@@ -123,9 +126,7 @@ TEST(Packets, SameFrameWithIsosurfacesAndLines) {
   if (Renderer::packetsAvailable()) {
     EXPECT_GT(share, 0.8);
   }
-  expectSameFrame(*fx.renderer,
-                  Camera(Projection::Perspective, {0.45, -0.45, 0.3}, {0.0, 0.0, 0.0}, {0.0, 0.0, 1.0}, 70.0, 1.0, 40, 36),
-                  s, "isosurfaces, eye inside");
+  expectSameFrame(*fx.renderer, eyeInTheMesh(), s, "isosurfaces, eye inside");
   RenderSettings isoOnly = s;
   isoOnly.volume = false;
   expectSameFrame(*fx.renderer, outside, isoOnly, "isosurfaces only");
