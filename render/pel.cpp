@@ -3,6 +3,13 @@
 #include <algorithm>
 #include <cmath>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#define PHOTIC_PEL_SSE 1
+#else
+#define PHOTIC_PEL_SSE 0
+#endif
+
 namespace photic {
 
 namespace {
@@ -28,6 +35,9 @@ float illumination(const glm::vec3& p, const glm::vec3& g, const glm::vec3& ligh
 
 }  // namespace
 
+// A hint's sample starts a walk where it lies within this many spacings of the new sample.
+constexpr float kHintReach = 1.0f;
+
 // The four tangential samples around a centre: +u, -u, +v, -v at distance delta.
 struct PelDetector::Stencil {
   glm::vec3 u{0.0f}, v{0.0f};
@@ -50,37 +60,103 @@ PelDetector::PelDetector(const TetMesh& mesh, const FieldGradients& gradients) :
     vertexData_[v] = glm::vec4(gradients.vertexGradient[v], n[v] ? radius[v] / float(n[v]) : 0.0f);
 }
 
-// One step of a point-location walk: Found (grad, radius set), Outside, or Moved (t is the
-// next tet, previous the one left).
-PelDetector::Step PelDetector::step(const glm::vec3& p, uint32_t& t, uint32_t& previous, glm::vec3& grad,
-                                    float& radius) const {
-  const glm::uvec4 q = cells_ ? cells_[2 * size_t(t)] : mesh_.tets[t];
-  auto neighbor = [&](int f) { return neighborCode(t, f); };
-  int face = 0;
-  const glm::vec3 l = mesh_.barycentric[t] * (p - mesh_.positions[q[0]]);
+// What a location step reads, as plain pointers held in locals for a walk (so that the
+// compiler keeps them in registers across the walk's stores).
+struct PelDetector::Records {
+  const glm::uvec4* cells;
+  const glm::uvec4* tets;
+  const uint32_t* neighbors;
+  const float* barycentric;
+  const glm::vec3* positions;
+  const glm::vec4* vertices;
+  const float* insphere;
+  const glm::vec4* vertexData;
+  glm::uvec4 vertexIds(uint32_t t) const { return cells ? cells[2 * size_t(t)] : tets[t]; }
+  uint32_t neighbor(uint32_t t, int f) const {
+    return cells ? cells[2 * size_t(t) + 1][f] : neighbors[faceCode(t, uint32_t(f))];
+  }
+};
+
+PelDetector::Records PelDetector::records() const {
+  return Records{cells_,
+                 mesh_.tets.data(),
+                 mesh_.neighbors.data(),
+                 &mesh_.barycentric.data()[0][0][0],
+                 mesh_.positions.data(),
+                 vertices_,
+                 mesh_.insphere.data(),
+                 vertexData_.data()};
+}
+
+// One step of a point-location walk. The barycentric coordinates are (1 - l.x - l.y - l.z,
+// l.x, l.y, l.z), l = B (p - v0) as glm computes a mat3 times a vec3; the walk leaves by the
+// face of the most negative one (the first of equal ones) and stops where that one is at
+// least -1e-6 (inclusive, so that a point on a shared face is found from either side). With
+// SSE the same operations in the same order, four at a time: the same results bit for bit.
+[[gnu::always_inline]] inline PelDetector::Step PelDetector::step(const Records& r, const glm::vec3& p,
+                                                                  uint32_t& t, uint32_t& previous,
+                                                                  glm::vec4& blend) {
+  const glm::uvec4 q = r.vertexIds(t);
+  const float* const B = r.barycentric + 9 * size_t(t);
+#if PHOTIC_PEL_SSE
+  const glm::vec3& v0 = r.positions[q[0]];
+  const __m128 origin = r.vertices ? _mm_loadu_ps(&r.vertices[q[0]].x) : _mm_setr_ps(v0.x, v0.y, v0.z, 0.0f);
+  const __m128 d = _mm_sub_ps(_mm_setr_ps(p.x, p.y, p.z, 0.0f), origin);
+  // The columns of B: floats 0-2, 3-5 and 6-8 (the last loaded from 5 on, within the matrix).
+  const __m128 c0 = _mm_loadu_ps(B), c1 = _mm_loadu_ps(B + 3);
+  const __m128 c2 = _mm_shuffle_ps(_mm_loadu_ps(B + 5), _mm_loadu_ps(B + 5), _MM_SHUFFLE(3, 3, 2, 1));
+  const __m128 l = _mm_add_ps(
+      _mm_add_ps(_mm_mul_ps(c0, _mm_shuffle_ps(d, d, 0x00)), _mm_mul_ps(c1, _mm_shuffle_ps(d, d, 0x55))),
+      _mm_mul_ps(c2, _mm_shuffle_ps(d, d, 0xAA)));
+  const float lx = _mm_cvtss_f32(l), ly = _mm_cvtss_f32(_mm_shuffle_ps(l, l, 0x55)),
+              lz = _mm_cvtss_f32(_mm_shuffle_ps(l, l, 0xAA));
+#else
+  const glm::mat3& m = *reinterpret_cast<const glm::mat3*>(B);
+  const glm::vec3 l3 = m * (p - r.positions[q[0]]);
+  const float lx = l3.x, ly = l3.y, lz = l3.z;
+#endif
   // A zero-volume tet has B = 0, so l = 0: only then is its radius read (one array less).
-  if (l.x != 0.0f || l.y != 0.0f || l.z != 0.0f || mesh_.insphere[t] > 0.0f) {
-    const float lambda[4] = {1.0f - l.x - l.y - l.z, l.x, l.y, l.z};
-    for (int k = 1; k < 4; ++k)
-      if (lambda[k] < lambda[face]) face = k;
-    // Inclusive, so that a point on a shared face is found from either side.
-    if (lambda[face] >= -1e-6f) {
-      glm::vec4 blend(0.0f);
-      for (int k = 0; k < 4; ++k) blend += std::max(lambda[k], 0.0f) * vertexData_[q[k]];
-      grad = glm::vec3(blend);
-      radius = blend.w;
-      return Step::Found;
-    }
-  } else {
+  if (!(lx != 0.0f || ly != 0.0f || lz != 0.0f || r.insphere[t] > 0.0f)) {
     // No barycentric frame: pass through by the first face that does not lead back (its
     // neighbours are where the point can be).
-    for (face = 0; face < 4; ++face) {
-      const uint32_t nb = neighbor(face);
-      if (nb != kBoundary && codeTet(nb) != previous) break;
+    for (int f = 0; f < 4; ++f) {
+      const uint32_t nb = r.neighbor(t, f);
+      if (nb != kBoundary && codeTet(nb) != previous) {
+        previous = t;
+        t = codeTet(nb);
+        return Step::Moved;
+      }
     }
-    if (face == 4) return Step::Outside;
+    return Step::Outside;
   }
-  const uint32_t nb = neighbor(face);
+  const float l0 = 1.0f - lx - ly - lz;
+  int face = 0;
+  float least = l0;
+  face = lx < least ? 1 : face;
+  least = lx < least ? lx : least;
+  face = ly < least ? 2 : face;
+  least = ly < least ? ly : least;
+  face = lz < least ? 3 : face;
+  least = lz < least ? lz : least;
+  if (least >= -1e-6f) {
+    // (gradient, radius) blended with the coordinates clamped at 0 (std::max(lambda, 0)).
+#if PHOTIC_PEL_SSE
+    const __m128 lambda = _mm_max_ps(
+        _mm_setzero_ps(), _mm_move_ss(_mm_shuffle_ps(l, l, _MM_SHUFFLE(2, 1, 0, 0)), _mm_set_ss(l0)));
+    __m128 b = _mm_setzero_ps();
+    b = _mm_add_ps(b, _mm_mul_ps(_mm_shuffle_ps(lambda, lambda, 0x00), _mm_loadu_ps(&r.vertexData[q[0]].x)));
+    b = _mm_add_ps(b, _mm_mul_ps(_mm_shuffle_ps(lambda, lambda, 0x55), _mm_loadu_ps(&r.vertexData[q[1]].x)));
+    b = _mm_add_ps(b, _mm_mul_ps(_mm_shuffle_ps(lambda, lambda, 0xAA), _mm_loadu_ps(&r.vertexData[q[2]].x)));
+    b = _mm_add_ps(b, _mm_mul_ps(_mm_shuffle_ps(lambda, lambda, 0xFF), _mm_loadu_ps(&r.vertexData[q[3]].x)));
+    _mm_storeu_ps(&blend.x, b);
+#else
+    const float lambda[4] = {l0, lx, ly, lz};
+    blend = glm::vec4(0.0f);
+    for (int k = 0; k < 4; ++k) blend += std::max(lambda[k], 0.0f) * r.vertexData[q[k]];
+#endif
+    return Step::Found;
+  }
+  const uint32_t nb = r.neighbor(t, face);
   if (nb == kBoundary) return Step::Outside;
   previous = t;
   t = codeTet(nb);
@@ -89,17 +165,21 @@ PelDetector::Step PelDetector::step(const glm::vec3& p, uint32_t& t, uint32_t& p
 
 uint32_t PelDetector::locate(const glm::vec3& p, uint32_t start, glm::vec3& grad, PelStats& stats,
                              float* radius) const {
+  const Records r = records();
   ++stats.locates;
   uint32_t t = start, previous = kBoundary;
-  float r = 0.0f;
-  for (int i = 0; i < kPelMaxLocateSteps; ++i) {
-    ++stats.locateSteps;
-    const Step st = step(p, t, previous, grad, r);
-    if (st == Step::Found) {
-      if (radius) *radius = r;
-      return t;
-    }
-    if (st == Step::Outside) break;
+  glm::vec4 blend;
+  int i = 0;
+  Step st = Step::Moved;
+  while (st == Step::Moved && i < kPelMaxLocateSteps) {
+    st = step(r, p, t, previous, blend);
+    ++i;
+  }
+  stats.locateSteps += uint64_t(i);
+  if (st == Step::Found) {
+    grad = glm::vec3(blend);
+    if (radius) *radius = blend.w;
+    return t;
   }
   ++stats.outside;
   return kBoundary;
@@ -109,29 +189,35 @@ void PelDetector::locate4(const glm::vec3 p[4], const uint32_t start[4], uint32_
                           PelStats& stats) const {
   // The four walks in turns, step by step: they are independent, so the memory accesses of
   // one overlap those of the others. The same results and counts as four locate() calls.
+  const Records r = records();
   uint32_t t[4], previous[4];
   int steps[4] = {0, 0, 0, 0};
-  bool active[4];
+  unsigned active = 0xF;
+  uint64_t taken = 0;
   for (int k = 0; k < 4; ++k) {
     t[k] = start[k];
     previous[k] = kBoundary;
     found[k] = kBoundary;
-    active[k] = true;
   }
   stats.locates += 4;
-  for (int remaining = 4; remaining > 0;) {
+  while (active) {
+#pragma GCC unroll 4
     for (int k = 0; k < 4; ++k) {
-      if (!active[k]) continue;
-      ++stats.locateSteps;
-      float r;
-      const Step st = step(p[k], t[k], previous[k], grad[k], r);
+      if (!(active & (1u << k))) continue;
+      ++taken;
+      glm::vec4 blend;
+      const Step st = step(r, p[k], t[k], previous[k], blend);
       if (st == Step::Moved && ++steps[k] < kPelMaxLocateSteps) continue;
-      if (st == Step::Found) found[k] = t[k];
-      else ++stats.outside;
-      active[k] = false;
-      --remaining;
+      if (st == Step::Found) {
+        found[k] = t[k];
+        grad[k] = glm::vec3(blend);
+      } else {
+        ++stats.outside;
+      }
+      active &= ~(1u << k);
     }
   }
+  stats.locateSteps += taken;
 }
 
 void PelDetector::buildStencil(const Sample& c, const PelSpec& spec, Stencil& st, PelStats& stats,
@@ -160,23 +246,35 @@ void PelDetector::buildStencil(const Sample& c, const PelSpec& spec, Stencil& st
   st.delta = spec.alpha * r;
   const glm::vec3 dirs[4] = {st.u, -st.u, st.v, -st.v};
   uint32_t start[4];
-  const bool hinted = !near && hint && hint->valid;
-  const float hintRadius2 = 0.25f * st.delta * st.delta;
+  // The hint's stencil with the nearest centre, and its points within kHintReach spacings.
+  int slot = -1;
+  if (!near && hint) {
+    float best = INFINITY;
+    for (int i = 0; i < hint->used; ++i) {
+      const glm::vec3 gap = hint->centre[i] - c.p;
+      const float d2 = glm::dot(gap, gap);
+      if (d2 < best) best = d2, slot = i;
+    }
+  }
+  const float hintRadius2 = kHintReach * kHintReach * st.delta * st.delta;
   for (int k = 0; k < 4; ++k) {
     st.p[k] = c.p + st.delta * dirs[k];
     start[k] = near && near->inside[k] ? near->tet[k] : c.tet;
-    if (hinted && hint->tet[k] != kBoundary) {
-      const glm::vec3 gap = hint->p[k] - st.p[k];
-      if (glm::dot(gap, gap) < hintRadius2) start[k] = hint->tet[k];
+    if (slot >= 0 && hint->tet[slot][k] != kBoundary) {
+      const glm::vec3 gap = hint->p[slot][k] - st.p[k];
+      if (glm::dot(gap, gap) < hintRadius2) start[k] = hint->tet[slot][k];
     }
   }
   locate4(st.p, start, st.tet, st.grad, stats);
   for (int k = 0; k < 4; ++k) st.inside[k] = st.tet[k] != kBoundary;
   if (!near && hint) {
-    hint->valid = true;
+    const int i = hint->next;
+    hint->next = (i + 1) % PelHint::kSlots;
+    hint->used = std::max(hint->used, i + 1);
+    hint->centre[i] = c.p;
     for (int k = 0; k < 4; ++k) {
-      hint->p[k] = st.p[k];
-      hint->tet[k] = st.tet[k];
+      hint->p[i][k] = st.p[k];
+      hint->tet[i][k] = st.tet[k];
     }
   }
 }

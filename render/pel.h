@@ -72,14 +72,17 @@ struct PelResult {
   float scaled = 0.0f;    // strength * (kPelReferencePixel / d_p)^2
 };
 
-// What one evaluation leaves for the next in the same tile: its centre stencil's sample
-// points and their tets. The next pixel's samples lie about a pixel away, so their walks
-// start there (one cell, mostly) instead of at the hit's tet (a stencil spacing away). Per
-// tile, in pixel order: the result never depends on the thread count.
+// What the last evaluations in the same tile leave for the next: their centre stencils'
+// sample points and tets, the last kSlots of them. A new stencil's walks start at the tets
+// of the one whose centre lies nearest, where its points lie close to the new ones (one cell
+// away, mostly, instead of the stencil spacing from the hit's tet). One per tile, filled in
+// the tile's fixed order of evaluations: the result never depends on the thread count.
 struct PelHint {
-  bool valid = false;
-  glm::vec3 p[4];
-  uint32_t tet[4];
+  static constexpr int kSlots = 8;
+  int used = 0, next = 0;
+  glm::vec3 centre[kSlots];
+  glm::vec3 p[kSlots][4];
+  uint32_t tet[kSlots][4];
 };
 
 class PelDetector {
@@ -89,11 +92,15 @@ class PelDetector {
 
   // Optional: the walk's per-tet records, 2 uvec4 per tet (the 4 vertex ids, then the 4
   // neighbour codes as in TetMesh::neighbors), so that a location step reads one cache line
-  // instead of two. Must outlive the detector.
-  void useCells(const glm::uvec4* cells) { cells_ = cells; }
+  // instead of two, and its vertex records (position, then anything), so that a position is
+  // one 16-byte load. Must outlive the detector.
+  void useCells(const glm::uvec4* cells, const glm::vec4* vertices = nullptr) {
+    cells_ = cells;
+    vertices_ = vertices;
+  }
 
   // x: the hit (unit cube), in tet; eye: the PEL light at the viewer; pixelSize: d_p at x.
-  // hint (optional): the last evaluation's in this tile, updated.
+  // hint (optional): the tile's last evaluations (PelHint), updated.
   PelResult evaluate(const glm::vec3& x, uint32_t tet, const glm::vec3& eye, float pixelSize, const PelSpec& spec,
                      PelStats& stats, PelHint* hint = nullptr) const;
 
@@ -111,12 +118,17 @@ class PelDetector {
   };
   struct Stencil;
   enum class Step { Found, Moved, Outside };
-  Step step(const glm::vec3& p, uint32_t& t, uint32_t& previous, glm::vec3& grad, float& radius) const;
+  struct Records;
+  Records records() const;
+  // One step of a location walk towards p from tet t (previous: the tet it came from). Found:
+  // blend = the blended (gradient, radius) at p. Moved: t is the next tet.
+  static Step step(const Records& r, const glm::vec3& p, uint32_t& t, uint32_t& previous, glm::vec4& blend);
   // Four locations at once (interleaved walks); found[k] = kBoundary when outside.
   void locate4(const glm::vec3 p[4], const uint32_t start[4], uint32_t found[4], glm::vec3 grad[4],
                PelStats& stats) const;
   // near: a stencil a few pixels away whose basis and tets to follow; else hint (if any) gives
-  // the walks' starts where its points lie within half a spacing of this stencil's, and is updated.
+  // the walks' starts (its stencil with the nearest centre, where a point lies within one
+  // spacing of this stencil's), and gets this stencil.
   void buildStencil(const Sample& center, const PelSpec& spec, Stencil& st, PelStats& stats,
                     const Stencil* near = nullptr, PelHint* hint = nullptr) const;
   // grad I at the centre from its stencil (central differences). With curvature set, also
@@ -133,6 +145,7 @@ class PelDetector {
 
   const TetMesh& mesh_;
   const glm::uvec4* cells_ = nullptr;
+  const glm::vec4* vertices_ = nullptr;
   // Per vertex, what a located sample blends: the Green-Gauss gradient (xyz) and the mean
   // insphere radius of the incident tets (w), in one load.
   std::vector<glm::vec4> vertexData_;

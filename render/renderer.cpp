@@ -185,7 +185,7 @@ Renderer::Renderer(const TetMesh& mesh, const FieldGradients& gradients, int fie
                                                   mesh.neighbors[4 * t + 2], mesh.neighbors[4 * t + 3])};
   // The PEL test's point-location walks read the same records.
   static_assert(sizeof(WalkCell) == kCellWords * sizeof(glm::uvec4));
-  pel_.useCells(cellWords());
+  pel_.useCells(cellWords(), vertices_.data());
   boundsLo_ = glm::vec3(INFINITY);
   boundsHi_ = glm::vec3(-INFINITY);
   for (const glm::vec3& p : mesh.positions) {
@@ -683,9 +683,9 @@ void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const
   Lanes L{};
   Walk walks[N];
   PixelOut outs[N];
-  // Each lane its own hint for the line test (PelHint): the result stays independent of the
-  // thread count (the lanes' schedule is fixed per tile).
-  PelHint hints[N];
+  // One hint for the line test (PelHint) for all lanes: the lanes' schedule is fixed per
+  // tile, so the result stays independent of the thread count.
+  PelHint hint;
   const int isoCount = kIso ? static_cast<int>(s.isosurfaces.size()) : 0;
   int pixel[N];
   int next = 0;
@@ -777,7 +777,7 @@ void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const
       ++stats.rays;
       walks[i] = Walk{};
       outs[i] = PixelOut{};
-      outs[i].pelHint = &hints[i];
+      outs[i].pelHint = &hint;
       if (beginWalk<kIso>(Ray{ray.origin - back * ray.direction, ray.direction}, back, entry, walks[i], stats)) {
         pixel[i] = p;
         toLane(i);

@@ -134,6 +134,8 @@ class Renderer {
   ChordCheck checkChords(const Ray& ray) const;
 
   const EntryScene& entryScene() const { return entry_; }
+  // The line test as the frames run it (reading the walk's records).
+  const PelDetector& pelDetector() const { return pel_; }
   // Whether this CPU runs the packet walk (AVX2), and whether a frame with these
   // settings uses it: settings.packets, and the table integrator when the volume is drawn.
   static bool packetsAvailable();

@@ -336,5 +336,39 @@ TEST(Pel, LocateFindsTheContainingTetAndSaysWhenOutside) {
   EXPECT_GT(stats.outside, 0u);
 }
 
+TEST(Pel, LocationFromTheWalkRecordsIsTheMeshes) {
+  // The renderer's detector reads the walk's records (vertex ids with neighbour codes, and
+  // positions with values); a detector of its own reads the mesh's arrays. Both walk the same
+  // cells to the same tets and blend the same gradients, bit for bit.
+  const std::string scene = gridScene("bumpy_sphere", 12, kBumpyCamera, "");
+  Prepared p(scene);
+  PelDetector own(p.mesh, p.gradients);
+  const int field = p.mesh.fieldIndex("");
+  PreIntegrator pre(makeTransferFunction(TransferFunctionDesc{}, -1.0f, 1.0f), 16);
+  Renderer renderer(p.mesh, p.gradients, field, pre);
+  const PelDetector& walk = renderer.pelDetector();
+  PelStats a, b;
+  uint64_t found = 0;
+  for (uint32_t t = 0; t < p.mesh.tetCount(); t += 5) {
+    const glm::uvec4 q = p.mesh.tets[t];
+    // A point inside the tet, another near one of its faces, and one off its vertex 0.
+    const glm::vec3 v0 = p.mesh.positions[q[0]], v1 = p.mesh.positions[q[1]], v2 = p.mesh.positions[q[2]],
+                    v3 = p.mesh.positions[q[3]];
+    for (const glm::vec3& x : {0.1f * v0 + 0.2f * v1 + 0.3f * v2 + 0.4f * v3, 0.5f * v0 + 0.5f * v1 + 1e-7f * v2,
+                               v0 + 0.3f * (v0 - v3)}) {
+      glm::vec3 ga(0.0f), gb(0.0f);
+      float ra = 0.0f, rb = 0.0f;
+      const uint32_t ta = own.locate(x, 0, ga, a, &ra), tb = walk.locate(x, 0, gb, b, &rb);
+      ASSERT_EQ(ta, tb) << t;
+      EXPECT_EQ(ga, gb) << t;
+      EXPECT_EQ(ra, rb) << t;
+      found += ta != kBoundary;
+    }
+  }
+  EXPECT_GT(found, p.mesh.tetCount() / 5);
+  EXPECT_EQ(a.locateSteps, b.locateSteps);
+  EXPECT_EQ(a.outside, b.outside);
+}
+
 }  // namespace
 }  // namespace photic
