@@ -706,6 +706,7 @@ void fields(Io& io, RenderDesc& r) {
   io.field("skip_empty", r.skipEmpty);
   io.field("skip_margin", r.skipMargin, closed(0, 64));
   io.field("packets", r.packets);
+  io.field("coverage_cull", r.coverageCull);
 }
 
 template <class Io>

@@ -156,6 +156,7 @@ struct RenderDesc {
   bool skipEmpty = true;   // jump over tets that add nothing (Renderer: empty-space skipping)
   int skipMargin = 0;      // layers of those tets next to the others walked anyway
   bool packets = true;     // volume-only frames walk 8 rays at a time in AVX2 lanes (Renderer::tracePackets)
+  bool coverageCull = true;  // rays that cannot enter skip Embree's query (EntryScene::Coverage)
 };
 
 struct OutputDesc {

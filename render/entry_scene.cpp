@@ -3,6 +3,7 @@
 #include <embree3/rtcore.h>
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "core/error.h"
@@ -15,6 +16,10 @@ struct EntryScene::Impl {
   RTCScene scene = nullptr;
   std::vector<uint32_t> faceCodes;  // primID -> face code
   std::vector<glm::vec3> normals;   // primID -> outward normal (unnormalised)
+  // Embree's own vertex and index buffers (kept by the scene), for coverage().
+  const float* vertices = nullptr;
+  const uint32_t* indices = nullptr;
+  size_t vertexCount = 0, faceCount = 0;
 };
 
 namespace {
@@ -90,6 +95,10 @@ EntryScene::EntryScene(const std::vector<glm::vec3>& positions, const glm::uvec4
     auto* ib = static_cast<uint32_t*>(
         rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), nf));
     std::copy(indices.begin(), indices.end(), ib);
+    impl_->vertices = vb;
+    impl_->indices = ib;
+    impl_->vertexCount = used.size();
+    impl_->faceCount = nf;
     rtcSetGeometryIntersectFilterFunction(geom, entryFilter);
     rtcCommitGeometry(geom);
     rtcAttachGeometry(impl_->scene, geom);
@@ -106,6 +115,50 @@ EntryScene::~EntryScene() {
   if (impl_->scene) rtcReleaseScene(impl_->scene);
   if (impl_->device) rtcReleaseDevice(impl_->device);
   delete impl_;
+}
+
+EntryScene::Coverage EntryScene::coverage(const Camera& camera, int shift) const {
+  Coverage c;
+  c.shift = std::clamp(shift, 0, 8);
+  const int W = camera.width(), H = camera.height(), block = 1 << c.shift;
+  c.columns = (W + block - 1) >> c.shift;
+  c.depth.assign(size_t(c.columns) * size_t((H + block - 1) >> c.shift), -INFINITY);
+  const bool perspective = camera.projection() == Projection::Perspective;
+  std::vector<glm::vec3> projected(impl_->vertexCount);
+  for (size_t i = 0; i < impl_->vertexCount; ++i) {
+    const float* v = impl_->vertices + 3 * i;
+    const glm::dvec3 q = camera.project(glm::dvec3(v[0], v[1], v[2]));
+    // A vertex at or behind the eye's plane: its face's image is no bounded box. Every ray
+    // queries; so also where the projection is not finite.
+    if ((perspective && !(q.z > 1e-6)) || !std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z))
+      return Coverage{};
+    projected[i] = glm::vec3(q);
+  }
+  const glm::dvec3 eye = camera.eye(), forward = camera.forward();
+  for (size_t f = 0; f < impl_->faceCount; ++f) {
+    const uint32_t* t = impl_->indices + 3 * f;
+    // Only faces a ray from the eye can enter by (its outward normal against the ray): for a
+    // perspective camera those whose plane has the eye on its outer side, whatever the
+    // pixel; for an orthographic one those facing the view direction. Nearly edge-on ones
+    // count too (the filter decides them in float).
+    const glm::dvec3 n(impl_->normals[f]);
+    const float* v0 = impl_->vertices + 3 * size_t(t[0]);
+    const glm::dvec3 toEye = perspective ? eye - glm::dvec3(v0[0], v0[1], v0[2]) : -forward;
+    if (glm::dot(n, toEye) < -1e-4 * glm::length(n) * glm::length(toEye)) continue;
+    const glm::vec3 a = projected[t[0]], b = projected[t[1]], d = projected[t[2]];
+    const glm::vec2 lo = glm::vec2(glm::min(glm::min(a, b), d)) - 1.0f, hi = glm::vec2(glm::max(glm::max(a, b), d)) + 1.0f;
+    const float far = std::max({a.z, b.z, d.z});
+    // The pixels whose centres (x + 0.5, y + 0.5) lie in [lo, hi], by blocks.
+    const int px0 = int(std::ceil(std::max(lo.x - 0.5f, 0.0f))), px1 = int(std::floor(std::min(hi.x - 0.5f, float(W - 1))));
+    const int py0 = int(std::ceil(std::max(lo.y - 0.5f, 0.0f))), py1 = int(std::floor(std::min(hi.y - 0.5f, float(H - 1))));
+    if (px0 > px1 || py0 > py1) continue;  // no pixel centre inside (or off the image)
+    for (int by = py0 >> c.shift; by <= py1 >> c.shift; ++by)
+      for (int bx = px0 >> c.shift; bx <= px1 >> c.shift; ++bx) {
+        float& depth = c.depth[size_t(by) * size_t(c.columns) + size_t(bx)];
+        depth = std::max(depth, far);
+      }
+  }
+  return c;
 }
 
 bool EntryScene::next(const glm::vec3& origin, const glm::vec3& direction, float tNear, uint32_t skipFace,

@@ -4,11 +4,13 @@
 // crosses from outside to inside count as entries (their outward normal opposes the ray).
 // Embree's test is not perfectly watertight at shared edges: the walk that follows is,
 // and the renderer counts entries that land near an edge.
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
 #include <glm/glm.hpp>
 
+#include "core/camera.h"
 #include "mesh/tet_mesh.h"
 
 namespace photic {
@@ -40,6 +42,23 @@ class EntryScene {
   // gives the chords of a ray inside the boundary, for the invariant tests.
   bool nextExit(const glm::vec3& origin, const glm::vec3& direction, float tNear, uint32_t skipFace,
                 EntryHit& hit) const;
+
+  // Where the camera's rays can enter the scene, per block of 2^shift x 2^shift pixels: the
+  // largest depth along the camera's forward axis of the faces that rays from the eye enter
+  // by (outward normal towards the eye) and whose image (its bounding box, grown by a pixel)
+  // holds a pixel centre of the block; -inf where there are none. A ray through a pixel
+  // centre of a block enters by no face at depths beyond the block's, so a ray of a -inf
+  // block need not query, nor one that has gone past that depth. Empty (every ray queries)
+  // when a face reaches to or behind a perspective eye's plane.
+  struct Coverage {
+    int shift = 0, columns = 0;  // blocks of 2^shift pixels (a shift, not a division, per pixel)
+    std::vector<float> depth;
+    bool empty() const { return depth.empty(); }
+    float farthest(int x, int y) const {
+      return depth.empty() ? INFINITY : depth[size_t(y >> shift) * size_t(columns) + size_t(x >> shift)];
+    }
+  };
+  Coverage coverage(const Camera& camera, int shift) const;
 
   double buildSeconds() const { return buildSeconds_; }
   uint64_t bytes() const { return bytes_; }

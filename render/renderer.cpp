@@ -54,10 +54,17 @@ struct Renderer::PixelOut {
   int segments = 0;
   bool pelTested = false, line = false;  // the first line test along the ray
   PelHint* pelHint = nullptr;            // the tile's (see PelHint)
+  float farthestEntry = INFINITY;        // no entry face beyond this depth (EntryScene::Coverage)
   float lineStrength = NAN, lineScaled = NAN;
 };
 
 namespace {
+
+// The coverage cull's blocks (EntryScene::Coverage): 4x4 pixels (2^2), a float each. A ray that has
+// left the walked part beyond its block's farthest face depth by more than the slack (unit-cube
+// lengths; the re-entry query starts 1e-5 before the exit) queries no more.
+constexpr int kCoverageShift = 2;
+constexpr float kCoverageSlack = 1e-4f;
 
 // The ray's frame: u, v span the plane the vertices are projected to, d = u x v.
 struct RayFrame {
@@ -230,6 +237,7 @@ float Renderer::startDistance(const Ray& ray) const {
 Renderer::View Renderer::makeView(const Camera& camera) {
   View v;
   v.eye = glm::vec3(camera.eye());
+  v.forward = glm::vec3(camera.forward());
   v.orthographic = camera.projection() == Projection::Orthographic;
   v.pixelSize = static_cast<float>(camera.pixelSize(1.0));
   return v;
@@ -316,10 +324,11 @@ template <bool kIso>
 
 template <bool kIso>
 [[gnu::always_inline]] inline bool Renderer::beginWalk(const Ray& ray, float tStart, const EntryScene& entry, Walk& w,
-                                                       RenderStats& stats) const {
-  // A ray that misses the mesh's bounds misses its boundary: no Embree query (on the small
-  // meshes most of the image's rays miss, and a slab test costs a tenth of a query).
-  if (!hitsBounds(ray)) return false;
+                                                       float farthestEntry, RenderStats& stats) const {
+  // A ray that misses the mesh's bounds misses its boundary, and one whose pixel no entry
+  // face reaches (EntryScene::Coverage) too: no Embree query (on the small meshes most of the
+  // image's rays miss, and a slab test costs a tenth of a query).
+  if (farthestEntry == -INFINITY || !hitsBounds(ray)) return false;
   EntryHit hit;
   ++stats.entryQueries;
   if (!entry.next(ray.origin, ray.direction, 0.0f, kBoundary, hit)) return false;
@@ -461,7 +470,10 @@ template <bool kVolume, bool kIso, bool kLog, bool kChords>
 
   if (leaves) {
     // Left the mesh (or the walked part): Embree finds where the ray enters again
-    // (cavities, holes, seams; the next tet that counts).
+    // (cavities, holes, seams; the next tet that counts), unless the ray is past every entry
+    // face its pixel sees.
+    if (glm::dot(w.frame.o + tOut * w.frame.d - view.eye, view.forward) > out.farthestEntry + kCoverageSlack)
+      return false;
     ++stats.entryQueries;
     const float tNear = std::max({tOut - 1e-5f, w.chordStart + 1e-7f, 0.0f});
     EntryHit hit;
@@ -495,7 +507,7 @@ PHOTIC_WALK_CLONES void Renderer::traceRay(const Ray& ray, float tStart, const R
   const EntryScene& entry = region ? *region->entry : entry_;
   Walk w;
   w.acc = out.acc;
-  if (!beginWalk<kIso>(ray, tStart, entry, w, stats)) return;
+  if (!beginWalk<kIso>(ray, tStart, entry, w, out.farthestEntry, stats)) return;
   while (walkStep<kVolume, kIso, kLog, kChords>(w, s, view, region, entry, out, stats, log)) {
   }
   out.acc = w.acc;
@@ -673,8 +685,8 @@ struct PieceLanes {
 
 template <bool kVolume, bool kIso>
 void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const View& view,
-                            const WalkRegion* region, int x0, int y0, int x1, int y1, Frame& frame,
-                            RenderStats& stats) const {
+                            const WalkRegion* region, const EntryScene::Coverage& coverage, int x0, int y0, int x1,
+                            int y1, Frame& frame, RenderStats& stats) const {
   constexpr int N = Lanes::kWidth;
   constexpr uint32_t kBias = 0x80000000u;
   const EntryScene& entry = region ? *region->entry : entry_;
@@ -772,13 +784,15 @@ void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const
   auto fill = [&](int i) {
     while (next < count) {
       const int p = next++;
-      const Ray ray = camera.ray(x0 + p % tileW + 0.5, y0 + p / tileW + 0.5);
-      const float back = startDistance(ray);
       ++stats.rays;
       walks[i] = Walk{};
       outs[i] = PixelOut{};
       outs[i].pelHint = &hint;
-      if (beginWalk<kIso>(Ray{ray.origin - back * ray.direction, ray.direction}, back, entry, walks[i], stats)) {
+      outs[i].farthestEntry = coverage.farthest(x0 + p % tileW, y0 + p / tileW);
+      const Ray ray = camera.ray(x0 + p % tileW + 0.5, y0 + p / tileW + 0.5);
+      const float back = startDistance(ray);
+      if (beginWalk<kIso>(Ray{ray.origin - back * ray.direction, ray.direction}, back, entry, walks[i],
+                          outs[i].farthestEntry, stats)) {
         pixel[i] = p;
         toLane(i);
         return true;
@@ -1005,8 +1019,8 @@ void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const
 #pragma GCC pop_options
 #else
 template <bool kVolume, bool kIso>
-void Renderer::tracePackets(const Camera&, const RenderSettings&, const View&, const WalkRegion*, int, int, int, int,
-                            Frame&, RenderStats&) const {
+void Renderer::tracePackets(const Camera&, const RenderSettings&, const View&, const WalkRegion*,
+                            const EntryScene::Coverage&, int, int, int, int, Frame&, RenderStats&) const {
   throw Error("the packet walk is not built for this platform");
 }
 #endif
@@ -1066,6 +1080,9 @@ Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStat
   }
   const View view = makeView(camera);
   const std::shared_ptr<const WalkRegion> region = walkRegion(s);
+  // The pixels whose rays can enter what the frame walks; the others skip Embree's query.
+  const EntryScene::Coverage coverage =
+      s.coverageCull ? (region ? *region->entry : entry_).coverage(camera, kCoverageShift) : EntryScene::Coverage{};
   const int tile = std::max(1, s.tileSize);
   const int tilesX = (W + tile - 1) / tile, tilesY = (H + tile - 1) / tile;
   std::vector<RenderStats> tileStats(size_t(tilesX) * tilesY);
@@ -1082,20 +1099,21 @@ Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStat
       const int x1 = std::min(W, x0 + tile), y1 = std::min(H, y0 + tile);
       if (packets) {
         if (!s.drawsVolume())
-          tracePackets<false, true>(camera, s, view, region.get(), x0, y0, x1, y1, frame, st);
+          tracePackets<false, true>(camera, s, view, region.get(), coverage, x0, y0, x1, y1, frame, st);
         else if (!s.isosurfaces.empty())
-          tracePackets<true, true>(camera, s, view, region.get(), x0, y0, x1, y1, frame, st);
+          tracePackets<true, true>(camera, s, view, region.get(), coverage, x0, y0, x1, y1, frame, st);
         else
-          tracePackets<true, false>(camera, s, view, region.get(), x0, y0, x1, y1, frame, st);
+          tracePackets<true, false>(camera, s, view, region.get(), coverage, x0, y0, x1, y1, frame, st);
       } else {
       for (int y = y0; y < y1; ++y)
         for (int x = x0; x < x1; ++x) {
-          Ray ray = camera.ray(x + 0.5, y + 0.5);
-          float back = startDistance(ray);
-          Ray walk{ray.origin - back * ray.direction, ray.direction};
           PixelOut out;
           out.pelHint = &hint;
           ++st.rays;
+          out.farthestEntry = coverage.farthest(x, y);
+          Ray ray = camera.ray(x + 0.5, y + 0.5);
+          float back = startDistance(ray);
+          Ray walk{ray.origin - back * ray.direction, ray.direction};
           dispatch(walk, back, s, view, region.get(), out, st, nullptr);
           if (out.stepCap) {
             if (!st.stepCapRays) {
@@ -1316,6 +1334,7 @@ RenderSettings makeRenderSettings(const SceneDesc& scene, const Normalization& n
   s.skipEmpty = scene.render.skipEmpty;
   s.skipMargin = scene.render.skipMargin;
   s.packets = scene.render.packets;
+  s.coverageCull = scene.render.coverageCull;
   return s;
 }
 

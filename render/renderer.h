@@ -59,6 +59,9 @@ struct RenderSettings {
   // The walk of volume-only frames 8 rays at a time in AVX2 lanes where the CPU has it
   // (Renderer::tracePackets); the same image bit for bit as the one-ray walk.
   bool packets = true;
+  // Rays through pixels where no entry face's image reaches (EntryScene::coverage) skip
+  // Embree's query: the same frame, fewer queries. Off only for the tests that compare.
+  bool coverageCull = true;
   // Whether the volume is integrated: the lines style draws only lines on the paper.
   bool drawsVolume() const { return volume && style != RenderStyle::Lines; }
 };
@@ -166,7 +169,7 @@ class Renderer {
   struct PixelOut;
   // What the PEL test needs of the camera: the light at the eye and the pixel size at a point.
   struct View {
-    glm::vec3 eye{0.0f};
+    glm::vec3 eye{0.0f}, forward{0.0f, 0.0f, -1.0f};
     bool orthographic = false;
     float pixelSize = 0.0f;  // perspective: per unit distance from the eye; orthographic: constant
     float pixelSizeAt(const glm::vec3& x) const { return orthographic ? pixelSize : pixelSize * glm::length(x - eye); }
@@ -195,7 +198,8 @@ class Renderer {
   // hands a lane to walkStep() for the steps its vector code does not take.
   struct Walk;
   template <bool kIso>
-  bool beginWalk(const Ray& ray, float tStart, const EntryScene& entry, Walk& w, RenderStats& stats) const;
+  bool beginWalk(const Ray& ray, float tStart, const EntryScene& entry, Walk& w, float farthestEntry,
+                 RenderStats& stats) const;
   template <bool kIso>
   void enterFace(Walk& w) const;
   template <bool kVolume, bool kIso, bool kLog, bool kChords>
@@ -205,7 +209,8 @@ class Renderer {
   struct Lanes;
   template <bool kVolume, bool kIso>
   void tracePackets(const Camera& camera, const RenderSettings& s, const View& view, const WalkRegion* region,
-                    int x0, int y0, int x1, int y1, Frame& frame, RenderStats& stats) const;
+                    const EntryScene::Coverage& coverage, int x0, int y0, int x1, int y1, Frame& frame,
+                    RenderStats& stats) const;
   void dispatch(const Ray& ray, float tStart, const RenderSettings& s, const View& view, const WalkRegion* region,
                 PixelOut& out, RenderStats& stats, std::vector<TraceStep>* log) const;
   float startDistance(const Ray& ray) const;

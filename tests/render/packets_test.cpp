@@ -2,7 +2,8 @@
 // the same frame bit for bit and the same counters, on generated meshes and on shared data
 // sets, with every case the vector step hands back to walkStep (mesh and walked-part
 // boundaries, control points, thick segments, the eye inside the mesh, early termination,
-// the step cap).
+// the step cap). And the coverage cull (EntryScene::Coverage: rays that cannot enter skip
+// Embree's query) on and off: the same frame, fewer queries.
 #include <gtest/gtest.h>
 
 #include <tbb/global_control.h>
@@ -19,17 +20,16 @@ namespace {
 
 using test::RenderFixture;
 
-// Renders with packets on and off and expects the same bits and counters; returns the share
-// of the cell steps the vector walk took.
-double expectSameFrame(const Renderer& renderer, const Camera& cam, RenderSettings s, const std::string& what) {
-  s.packets = false;
-  RenderStats one;
-  const Frame a = renderer.render(cam, s, one);
-  s.packets = true;
-  RenderStats packed;
-  const Frame b = renderer.render(cam, s, packed);
-  EXPECT_EQ(one.packetSteps, 0u) << what;
-  EXPECT_EQ(renderer.usesPackets(s), Renderer::packetsAvailable()) << what;
+// Renders with `toggle` off, then on, and expects the same bits and the same counters, but
+// for Embree's queries and the packet steps (what the toggles change); returns both counts.
+std::pair<RenderStats, RenderStats> expectSameBits(const Renderer& renderer, const Camera& cam, RenderSettings s,
+                                                   bool RenderSettings::*toggle, const std::string& what) {
+  s.*toggle = false;
+  RenderStats off;
+  const Frame a = renderer.render(cam, s, off);
+  s.*toggle = true;
+  RenderStats on;
+  const Frame b = renderer.render(cam, s, on);
   size_t differing = 0, first = a.color.size();
   for (size_t i = 0; i < a.color.size(); ++i)
     if (std::memcmp(&a.color[i], &b.color[i], sizeof(glm::vec4)) != 0) {
@@ -47,22 +47,42 @@ double expectSameFrame(const Renderer& renderer, const Camera& cam, RenderSettin
   EXPECT_EQ(a.lineMask, b.lineMask) << what;
   EXPECT_TRUE(sameBytes(a.lineStrength, b.lineStrength)) << what;
   EXPECT_TRUE(sameBytes(a.lineScaled, b.lineScaled)) << what;
-  EXPECT_EQ(one.isoHits, packed.isoHits) << what;
-  EXPECT_EQ(one.pel.evaluations, packed.pel.evaluations) << what;
-  EXPECT_EQ(one.pel.lines, packed.pel.lines) << what;
-  EXPECT_EQ(one.rays, packed.rays) << what;
-  EXPECT_EQ(one.raysInMesh, packed.raysInMesh) << what;
-  EXPECT_EQ(one.cellSteps, packed.cellSteps) << what;
+  EXPECT_EQ(off.isoHits, on.isoHits) << what;
+  EXPECT_EQ(off.pel.evaluations, on.pel.evaluations) << what;
+  EXPECT_EQ(off.pel.lines, on.pel.lines) << what;
+  EXPECT_EQ(off.rays, on.rays) << what;
+  EXPECT_EQ(off.raysInMesh, on.raysInMesh) << what;
+  EXPECT_EQ(off.cellSteps, on.cellSteps) << what;
+  EXPECT_EQ(off.reentries, on.reentries) << what;
+  EXPECT_EQ(off.behindEyeSteps, on.behindEyeSteps) << what;
+  EXPECT_EQ(off.ambiguousExits, on.ambiguousExits) << what;
+  EXPECT_EQ(off.earlyTerminated, on.earlyTerminated) << what;
+  EXPECT_EQ(off.stepCapRays, on.stepCapRays) << what;
+  EXPECT_EQ(off.firstStepCapX, on.firstStepCapX) << what;
+  EXPECT_EQ(off.firstStepCapY, on.firstStepCapY) << what;
+  EXPECT_EQ(off.firstStepCapTet, on.firstStepCapTet) << what;
+  return {off, on};
+}
+
+// Renders with packets on and off and expects the same bits and counters; returns the share
+// of the cell steps the vector walk took.
+double expectSameFrame(const Renderer& renderer, const Camera& cam, RenderSettings s, const std::string& what) {
+  const auto [one, packed] = expectSameBits(renderer, cam, s, &RenderSettings::packets, what);
+  s.packets = true;
+  EXPECT_EQ(one.packetSteps, 0u) << what;
+  EXPECT_EQ(renderer.usesPackets(s), Renderer::packetsAvailable()) << what;
   EXPECT_EQ(one.entryQueries, packed.entryQueries) << what;
-  EXPECT_EQ(one.reentries, packed.reentries) << what;
-  EXPECT_EQ(one.behindEyeSteps, packed.behindEyeSteps) << what;
-  EXPECT_EQ(one.ambiguousExits, packed.ambiguousExits) << what;
-  EXPECT_EQ(one.earlyTerminated, packed.earlyTerminated) << what;
-  EXPECT_EQ(one.stepCapRays, packed.stepCapRays) << what;
-  EXPECT_EQ(one.firstStepCapX, packed.firstStepCapX) << what;
-  EXPECT_EQ(one.firstStepCapY, packed.firstStepCapY) << what;
-  EXPECT_EQ(one.firstStepCapTet, packed.firstStepCapTet) << what;
   return packed.cellSteps ? double(packed.packetSteps) / double(packed.cellSteps) : 0.0;
+}
+
+// The coverage cull (EntryScene::Coverage) on and off: the same frame; returns the queries
+// saved.
+int64_t expectSameWithCull(const Renderer& renderer, const Camera& cam, const RenderSettings& s,
+                           const std::string& what) {
+  const auto [off, on] = expectSameBits(renderer, cam, s, &RenderSettings::coverageCull, what + ", cull");
+  EXPECT_LE(on.entryQueries, off.entryQueries) << what;
+  EXPECT_EQ(on.packetSteps, off.packetSteps) << what;
+  return int64_t(off.entryQueries) - int64_t(on.entryQueries);
 }
 
 // A torus field on a grid, a TF of many control points with a transparent end (the walk
@@ -102,9 +122,18 @@ TEST(Packets, SameFrameAsTheOneRayWalkOnAGrid) {
                   "orthographic");
   // From inside the mesh: the steps behind the eye and the clipped one are walkStep's.
   expectSameFrame(*fx.renderer, eyeInTheMesh(), s, "eye inside");
+  EXPECT_GT(expectSameWithCull(*fx.renderer, outside, s, "perspective"), 0);
+  EXPECT_GT(expectSameWithCull(*fx.renderer, test::lookAt({0.3, -2.5, 0.9}, 40, 40, 30.0, Projection::Orthographic, 1.6),
+                               s, "orthographic"),
+            0);
+  // Inside the mesh but outside the walked part: that part's boundary is in front of the eye.
+  expectSameWithCull(*fx.renderer, eyeInTheMesh(), s, "eye inside");
   RenderSettings all = s;
   all.skipEmpty = false;
   expectSameFrame(*fx.renderer, outside, all, "no empty-space skipping");
+  EXPECT_GT(expectSameWithCull(*fx.renderer, outside, all, "no empty-space skipping"), 0);
+  // The mesh's boundary all around the eye: faces behind it, so no cull.
+  EXPECT_EQ(expectSameWithCull(*fx.renderer, eyeInTheMesh(), all, "eye inside, no skipping"), 0);
   RenderSettings early = s;
   early.earlyTermination = 0.3f;
   expectSameFrame(*fx.renderer, outside, early, "early termination");
@@ -134,6 +163,7 @@ TEST(Packets, SameFrameWithIsosurfacesAndLines) {
   RenderSettings lines = s;
   lines.isosurfaces[0].pel.enabled = true;
   expectSameFrame(*fx.renderer, test::lookAt({1.4, -2.1, 1.6}, 96, 80, 40.0), lines, "lines");
+  expectSameWithCull(*fx.renderer, test::lookAt({1.4, -2.1, 1.6}, 96, 80, 40.0), lines, "lines");
   lines.style = RenderStyle::Lines;
   expectSameFrame(*fx.renderer, test::lookAt({1.4, -2.1, 1.6}, 96, 80, 40.0), lines, "lines style");
 }
@@ -192,8 +222,42 @@ TEST_P(DatasetPackets, SameFrameAsTheOneRayWalk) {
                           i % 4 == 1 ? 0.0f : 1.5f + float(i % 3)});
   RenderFixture fx(std::move(mesh), TransferFunction(pts));
   RenderSettings s;
-  for (const glm::dvec3 eye : {glm::dvec3(1.3, -2.0, 1.1), glm::dvec3(-2.2, 0.4, -0.8)})
+  for (const glm::dvec3 eye : {glm::dvec3(1.3, -2.0, 1.1), glm::dvec3(-2.2, 0.4, -0.8)}) {
     expectSameFrame(*fx.renderer, test::lookAt(eye, 72, 60, 35.0), s, GetParam());
+    EXPECT_GT(expectSameWithCull(*fx.renderer, test::lookAt(eye, 72, 60, 35.0), s, GetParam()), 0);
+    RenderSettings all = s;
+    all.skipEmpty = false;
+    EXPECT_GT(expectSameWithCull(*fx.renderer, test::lookAt(eye, 72, 60, 35.0), all, GetParam()), 0);
+  }
+}
+
+// What the cull rests on: a ray through a pixel centre enters the boundary by no face beyond
+// its block's depth (none at all where the block has none), for every pixel of a view.
+TEST_P(DatasetPackets, CoverageHoldsEveryEntry) {
+  PHOTIC_REQUIRE_DATASETS(dir);
+  TetMesh mesh = loadMesh(dir + "/" + GetParam());
+  const EntryScene entry(mesh);
+  for (const Camera& cam : {test::lookAt({1.3, -2.0, 1.1}, 90, 70, 35.0), test::lookAt({-2.2, 0.4, -0.8}, 64, 64, 28.0),
+                            test::lookAt({0.4, 2.2, 0.3}, 60, 50, 30.0, Projection::Orthographic, 1.2)}) {
+    const EntryScene::Coverage c = entry.coverage(cam, 2);
+    ASSERT_FALSE(c.empty());
+    int entries = 0, culled = 0;
+    for (int y = 0; y < cam.height(); ++y)
+      for (int x = 0; x < cam.width(); ++x) {
+        const Ray ray = cam.ray(x + 0.5, y + 0.5);
+        const float farthest = c.farthest(x, y);
+        culled += farthest == -INFINITY;
+        EntryHit hit;
+        float t = 0.0f;
+        for (int k = 0; k < 64 && entry.next(ray.origin, ray.direction, t, hit.faceCode, hit); ++k, t = hit.t) {
+          ++entries;
+          const float depth = glm::dot(ray.direction * hit.t + ray.origin - glm::vec3(cam.eye()), glm::vec3(cam.forward()));
+          ASSERT_LE(depth, farthest) << GetParam() << " pixel " << x << "," << y;
+        }
+      }
+    EXPECT_GT(entries, 0);
+    EXPECT_GT(culled, 0);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Shared, DatasetPackets,
