@@ -5,14 +5,17 @@
 // The scenes are the shipped ones (datasets/scenes), prepared once per process.
 //
 //   PelLineTest/<scene>  the line test (PelDetector::evaluate) at every pixel of a 1024x1024
-//                        frame where the walk ran it, in the renderer's order (16x16 tiles,
-//                        pixel order, a PelHint per tile). Reported per test.
+//                        frame where the walk ran it, tile by tile (16x16, as the renderer's
+//                        tiles) in pixel order, as the one-ray walk tests them, with a PelHint
+//                        per tile. Reported per test.
 //   PelLocate/<scene>    point location (PelDetector::locate) one at a time, from each hit's
 //                        tet to four points 4 insphere radii away along +-x and +-y: a
 //                        stencil's walks without a hint, not interleaved.
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
