@@ -61,7 +61,9 @@ PelDetector::PelDetector(const TetMesh& mesh, const FieldGradients& gradients) :
 }
 
 // What a location step reads, as plain pointers held in locals for a walk (so that the
-// compiler keeps them in registers across the walk's stores).
+// compiler keeps them in registers across the walk's stores). Vertex ids and neighbour codes
+// come from the walk records when given (the mesh may have released its own,
+// TetMesh::releaseTopology), else from the mesh.
 struct PelDetector::Records {
   const glm::uvec4* cells;
   const glm::uvec4* tets;
@@ -238,8 +240,9 @@ void PelDetector::buildStencil(const Sample& c, const PelSpec& spec, Stencil& st
   float r = spec.spacing == PelSpacing::Smooth ? c.radius : mesh_.insphere[c.tet];
   if (!(r > 0.0f)) {
     // A hit in a zero-volume tet: take the spacing of its largest neighbour.
+    const Records rec = records();
     for (int f = 0; f < 4; ++f) {
-      const uint32_t nb = neighborCode(c.tet, f);
+      const uint32_t nb = rec.neighbor(c.tet, f);
       if (nb != kBoundary) r = std::max(r, mesh_.insphere[codeTet(nb)]);
     }
   }

@@ -137,12 +137,6 @@ class PelDetector {
   glm::vec3 illuminationGradient(const Sample& center, const Stencil& st, const glm::vec3& light, bool& ok,
                                  float* curvature = nullptr) const;
 
-  // Neighbour code of tet t across its face f: from the walk records when given (the mesh may
-  // have released its own, TetMesh::releaseTopology), else from the mesh.
-  uint32_t neighborCode(uint32_t t, int f) const {
-    return cells_ ? cells_[2 * size_t(t) + 1][f] : mesh_.neighbors[faceCode(t, uint32_t(f))];
-  }
-
   const TetMesh& mesh_;
   const glm::uvec4* cells_ = nullptr;
   const glm::vec4* vertices_ = nullptr;

@@ -504,7 +504,7 @@ template <bool kVolume, bool kIso, bool kLog, bool kChords>
 template <bool kVolume, bool kIso, bool kLog, bool kChords>
 PHOTIC_WALK_CLONES void Renderer::traceRay(const Ray& ray, float tStart, const RenderSettings& s, const View& view,
                         const WalkRegion* region, PixelOut& out, RenderStats& stats, std::vector<TraceStep>* log) const {
-  const EntryScene& entry = region ? *region->entry : entry_;
+  const EntryScene& entry = entryOf(region);
   Walk w;
   w.acc = out.acc;
   if (!beginWalk<kIso>(ray, tStart, entry, w, out.farthestEntry, stats)) return;
@@ -689,7 +689,7 @@ void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const
                             int y1, Frame& frame, RenderStats& stats) const {
   constexpr int N = Lanes::kWidth;
   constexpr uint32_t kBias = 0x80000000u;
-  const EntryScene& entry = region ? *region->entry : entry_;
+  const EntryScene& entry = entryOf(region);
   const int tileW = x1 - x0, count = (x1 - x0) * (y1 - y0);
   const glm::vec4 bg = s.background;
   Lanes L{};
@@ -1082,7 +1082,7 @@ Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStat
   const std::shared_ptr<const WalkRegion> region = walkRegion(s);
   // The pixels whose rays can enter what the frame walks; the others skip Embree's query.
   const EntryScene::Coverage coverage =
-      s.coverageCull ? (region ? *region->entry : entry_).coverage(camera, kCoverageShift) : EntryScene::Coverage{};
+      s.coverageCull ? entryOf(region.get()).coverage(camera, kCoverageShift) : EntryScene::Coverage{};
   const int tile = std::max(1, s.tileSize);
   const int tilesX = (W + tile - 1) / tile, tilesY = (H + tile - 1) / tile;
   std::vector<RenderStats> tileStats(size_t(tilesX) * tilesY);
@@ -1145,7 +1145,6 @@ uint64_t Renderer::ownBytes() const {
     if (region) bytes += region->walkBits.capacity() * sizeof(uint32_t) + region->entry->bytes();
   return bytes;
 }
-
 
 std::shared_ptr<const Renderer::WalkRegion> Renderer::walkRegion(const RenderSettings& s) const {
   if (!s.skipEmpty) return nullptr;

@@ -214,6 +214,8 @@ class Renderer {
   void dispatch(const Ray& ray, float tStart, const RenderSettings& s, const View& view, const WalkRegion* region,
                 PixelOut& out, RenderStats& stats, std::vector<TraceStep>* log) const;
   float startDistance(const Ray& ray) const;
+  // The Embree scene a frame's rays enter by: the walked part's (empty-space skipping) or the mesh's.
+  const EntryScene& entryOf(const WalkRegion* region) const { return region ? *region->entry : entry_; }
   // Whether the ray (from its origin on) passes through the mesh's bounding box.
   bool hitsBounds(const Ray& ray) const;
   // Pixel i of the frame from a ray's result, over the background bg.
