@@ -518,7 +518,7 @@ PHOTIC_WALK_CLONES void Renderer::traceRay(const Ray& ray, float tStart, const R
 
 // ---------------------------------------------------------------------------------------
 // The packet walk: 8 rays side by side in the lanes of AVX2 registers, each in its own cell
-// (no coherence needed: the loads are gathers). One vector step does for every lane what
+// (no coherence needed: each lane loads its own records). One vector step does for every lane what
 // walkStep() does in the common case: a cell inside the walked part, in front of the eye, a
 // thin segment within the lane's TF piece or across one control point. A lane whose step is
 // anything else (the mesh's boundary or the walked part's, a thick segment, more than one
@@ -563,10 +563,14 @@ namespace photic {
 #pragma GCC diagnostic ignored "-Wpsabi"
 
 namespace {
-// PreIntegrator::Piece by fields, each an array of 8 lanes (or of all pieces, pieceTable).
+// PreIntegrator::Piece by fields, each an array of 8 lanes.
 enum PieceField { kLo, kHi, kBase, kInv, kTau0, kDtau, kC0, kDc = kC0 + 3, kClear = kDc + 3, kPieceFields };
 struct alignas(32) PieceSlots {
   float f[kPieceFields][8];
+};
+// One piece's fields in a row (pieceTable).
+struct alignas(64) PieceRow {
+  float f[kPieceFields];
 };
 }  // namespace
 
@@ -622,6 +626,44 @@ inline void sti(int32_t* p, vf m, vi v) {
   _mm256_store_si256(q, blendi(m, _mm256_load_si256(q), v));
 }
 
+// Gathers are slow on the AMD cores this runs on (4 vpgatherdd of 8 lanes took 30-35 ns here,
+// 8 row loads and a transpose 16 ns): lane i's 4 words at base + off[i] by one 16-byte load
+// each, transposed, so that out[k] holds word k of every lane. The same values as 4 gathers.
+inline void loadRows(const float* base, const int32_t off[8], vf out[4]) {
+  auto pair = [&](int i) {
+    return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(base + off[i])), _mm_loadu_ps(base + off[i + 4]), 1);
+  };
+  const vf t0 = pair(0), t1 = pair(1), t2 = pair(2), t3 = pair(3);
+  const __m256d u0 = _mm256_castps_pd(_mm256_unpacklo_ps(t0, t1)), u1 = _mm256_castps_pd(_mm256_unpackhi_ps(t0, t1));
+  const __m256d u2 = _mm256_castps_pd(_mm256_unpacklo_ps(t2, t3)), u3 = _mm256_castps_pd(_mm256_unpackhi_ps(t2, t3));
+  out[0] = _mm256_castpd_ps(_mm256_unpacklo_pd(u0, u2));
+  out[1] = _mm256_castpd_ps(_mm256_unpackhi_pd(u0, u2));
+  out[2] = _mm256_castpd_ps(_mm256_unpacklo_pd(u1, u3));
+  out[3] = _mm256_castpd_ps(_mm256_unpackhi_pd(u1, u3));
+}
+// The same for 32-byte records (Renderer::WalkCell, 32-byte aligned): lo[k] word k, hi[k]
+// word 4 + k of lane i's record at base + off[i].
+inline void loadRecords(const int32_t* base, const int32_t off[8], vi lo[4], vi hi[4]) {
+  vf r[8];
+  for (int i = 0; i < 8; ++i) r[i] = _mm256_castsi256_ps(_mm256_load_si256(reinterpret_cast<const vi*>(base + off[i])));
+  auto transpose = [](vf t0, vf t1, vf t2, vf t3, vi out[4]) {
+    const __m256d u0 = _mm256_castps_pd(_mm256_unpacklo_ps(t0, t1)), u1 = _mm256_castps_pd(_mm256_unpackhi_ps(t0, t1));
+    const __m256d u2 = _mm256_castps_pd(_mm256_unpacklo_ps(t2, t3)), u3 = _mm256_castps_pd(_mm256_unpackhi_ps(t2, t3));
+    out[0] = _mm256_castpd_si256(_mm256_unpacklo_pd(u0, u2));
+    out[1] = _mm256_castpd_si256(_mm256_unpackhi_pd(u0, u2));
+    out[2] = _mm256_castpd_si256(_mm256_unpacklo_pd(u1, u3));
+    out[3] = _mm256_castpd_si256(_mm256_unpackhi_pd(u1, u3));
+  };
+  // Lane i's low half and lane i + 4's in one register, then the same for the high halves.
+  vf l[4], h[4];
+  for (int i = 0; i < 4; ++i) {
+    l[i] = _mm256_permute2f128_ps(r[i], r[i + 4], 0x20);
+    h[i] = _mm256_permute2f128_ps(r[i], r[i + 4], 0x31);
+  }
+  transpose(l[0], l[1], l[2], l[3], lo);
+  transpose(h[0], h[1], h[2], h[3], hi);
+}
+
 // A piece per lane in registers.
 struct PieceLanes {
   vf f[kPieceFields];
@@ -630,12 +672,18 @@ struct PieceLanes {
     for (int k = 0; k < kPieceFields; ++k) p.f[k] = ld(slots.f[k]);
     return p;
   }
-  // Piece j[i] of the table (kPieceFields arrays of count floats each) in lanes m.
-  static PieceLanes gather(const float* table, int count, vi j, vf m) {
-    PieceLanes p;
-    for (int k = 0; k < kPieceFields; ++k)
-      p.f[k] = _mm256_mask_i32gather_ps(_mm256_setzero_ps(), table + size_t(k) * size_t(count), j, m, 4);
-    return p;
+  // Piece j[i] of the table (one row of kPieceFields floats per piece) in lanes m, one lane at
+  // a time through slots (the lanes not in m keep what slots held): in a vector step only one
+  // or two lanes cross into a new piece, and 13 gathers cost far more than their few loads.
+  static PieceLanes gather(const PieceRow* table, vi j, vf m, PieceSlots& slots) {
+    alignas(32) int32_t index[8];
+    _mm256_store_si256(reinterpret_cast<vi*>(index), j);
+    for (unsigned b = unsigned(bits(m)); b; b &= b - 1) {
+      const int i = __builtin_ctz(b);
+      const PieceRow& row = table[index[i]];
+      for (int k = 0; k < kPieceFields; ++k) slots.f[k][i] = row.f[k];
+    }
+    return load(slots);
   }
   void store(PieceSlots& slots, vf m) const {
     for (int k = 0; k < kPieceFields; ++k) st(slots.f[k], m, f[k]);
@@ -702,15 +750,16 @@ void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const
   int pixel[N];
   int next = 0;
   int firstCap = -1;  // the tile's first pixel (in pixel order) stopped by the step cap
-  // The TF's pieces by fields (PieceField), for the lanes' loads and gathers.
+  // The TF's pieces, one row of fields (PieceField) each, for the lanes' loads.
   const size_t pieces = size_t(pre_.pieceCount());
-  std::vector<float> pieceTable(kPieceFields * pieces);
+  std::vector<PieceRow> pieceTable(pieces);
+  PieceSlots crossed{};  // the pieces crossed into, by lane (PieceLanes::gather)
   for (size_t i = 0; i < pieces; ++i) {
     const PreIntegrator::Piece& p = pre_.piece(int(i));
     const float clearBits = p.transparent ? -std::numeric_limits<float>::quiet_NaN() : 0.0f;  // sign set: a blend mask
     const float fields[kPieceFields] = {p.lo,    p.hi,    p.base,  p.inv,   p.tau0,  p.dtau,   p.c0.x,
                                         p.c0.y,  p.c0.z,  p.dc.x,  p.dc.y,  p.dc.z,  clearBits};
-    for (int k = 0; k < kPieceFields; ++k) pieceTable[size_t(k) * pieces + i] = fields[k];
+    for (int k = 0; k < kPieceFields; ++k) pieceTable[i].f[k] = fields[k];
   }
   const vi pieceCount = _mm256_set1_epi32(int(pieces));
 
@@ -758,7 +807,7 @@ void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const
     // segment() with the piece unknown looks it up from the segment's start: the same piece.
     if (w.piece < 0) w.piece = pre_.pieceOf(w.sIn);
     L.piece[i] = w.piece;
-    for (int k = 0; k < kPieceFields; ++k) L.p.f[k][i] = pieceTable[size_t(k) * pieces + size_t(w.piece)];
+    for (int k = 0; k < kPieceFields; ++k) L.p.f[k][i] = pieceTable[size_t(w.piece)].f[k];
   };
   // walks[i] from lane i (what the vector steps change).
   auto fromLane = [&](int i) {
@@ -825,19 +874,19 @@ void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const
   while (live) {
     const vf lv = asf(_mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(int(live)), asi(laneBit)), asi(laneBit)));
     // The cell's vertex ids and the new vertex v (the one opposite the entry face).
-    const vi tet = ldi(L.tet), face = ldi(L.face);
-    const vi rec = _mm256_slli_epi32(tet, 3);  // 8 words per record
-    vi q[4];
-    for (int k = 0; k < 4; ++k)
-      q[k] = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), cellBase, _mm256_add_epi32(rec, ci(k)), asi(lv), 4);
+    // Lanes that are not live read record 0 and vertex 0 (their values are not used).
+    const vi face = ldi(L.face);
+    alignas(32) int32_t off[N];
+    _mm256_store_si256(reinterpret_cast<vi*>(off), _mm256_slli_epi32(blendi(lv, ci(0), ldi(L.tet)), 3));  // 8 words each
+    vi q[4], nbs[4];
+    loadRecords(cellBase, off, q, nbs);
     vi vid = q[0];
     vid = blendi(ieq(face, ci(1)), vid, q[1]);
     vid = blendi(ieq(face, ci(2)), vid, q[2]);
     vid = blendi(ieq(face, ci(3)), vid, q[3]);
-    const vi vrec = _mm256_slli_epi32(vid, 2);
+    _mm256_store_si256(reinterpret_cast<vi*>(off), _mm256_slli_epi32(blendi(lv, ci(0), vid), 2));  // 4 floats each
     vf vp[4];
-    for (int k = 0; k < 4; ++k)
-      vp[k] = _mm256_mask_i32gather_ps(zero, vertBase, _mm256_add_epi32(vrec, ci(k)), lv, 4);
+    loadRows(vertBase, off, vp);
     // Projected into each lane's frame: glm::dot(p - o, axis) = (a.x ax.x + a.y ax.y) + a.z ax.z.
     const vf ax = sub(vp[0], ld(L.o[0])), ay = sub(vp[1], ld(L.o[1])), az = sub(vp[2], ld(L.o[2]));
     const vf px = add(add(mul(ax, ld(L.u[0])), mul(ay, ld(L.u[1]))), mul(az, ld(L.u[2])));
@@ -870,16 +919,15 @@ void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const
     const vf dX = pickX(dk), dY = pickY(dk), eY = pickY(e);
     const vf xz = pickX(rz), xs = pickX(rs), yz = pickY(rz), ys = pickY(rs);
     // The exit face: the local index of r[which+2] in the cell, and the neighbour across it.
-    vi exitFace = ci(3);
-    exitFace = blendi(ieq(q[2], oid), exitFace, ci(2));
-    exitFace = blendi(ieq(q[1], oid), exitFace, ci(1));
-    exitFace = blendi(ieq(q[0], oid), exitFace, ci(0));
-    const vi nb = _mm256_mask_i32gather_epi32(boundary, cellBase, _mm256_add_epi32(rec, _mm256_add_epi32(exitFace, ci(4))),
-                                              asi(ok), 4);
+    vi nb = nbs[3];
+    for (int k = 2; k >= 0; --k) nb = blendi(ieq(q[k], oid), nb, nbs[k]);
     ok = landnot(ok, ieq(nb, boundary));
     const vi nbTet = _mm256_srli_epi32(nb, 2);
     if (bitsBase) {
-      const vi word = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), bitsBase, _mm256_srli_epi32(nbTet, 5), asi(ok), 4);
+      // 8 loads rather than a gather (see loadRows); lanes not ok read word 0.
+      _mm256_store_si256(reinterpret_cast<vi*>(off), _mm256_srli_epi32(blendi(ok, ci(0), nbTet), 5));
+      const vi word = _mm256_setr_epi32(bitsBase[off[0]], bitsBase[off[1]], bitsBase[off[2]], bitsBase[off[3]],
+                                        bitsBase[off[4]], bitsBase[off[5]], bitsBase[off[6]], bitsBase[off[7]]);
       const vi bit = _mm256_and_si256(_mm256_srlv_epi32(word, _mm256_and_si256(nbTet, ci(31))), ci(1));
       ok = land(ok, ieq(bit, ci(1)));
     }
@@ -931,7 +979,7 @@ void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const
         const vf up = PHOTIC_CMP(sOut, P.f[kHi], _CMP_GE_OQ);
         j = _mm256_add_epi32(j, blendi(up, ci(-1), ci(1)));
         const vf validJ = land(crossing, landnot(asf(_mm256_cmpgt_epi32(pieceCount, j)), asf(_mm256_cmpgt_epi32(ci(0), j))));
-        Q = PieceLanes::gather(pieceTable.data(), int(pieces), j, validJ);
+        Q = PieceLanes::gather(pieceTable.data(), j, validJ, crossed);
         const vf qIn = land(PHOTIC_CMP(sOut, Q.f[kLo], _CMP_GE_OQ), PHOTIC_CMP(sOut, Q.f[kHi], _CMP_LT_OQ));
         const vf split = blend(up, P.f[kLo], P.f[kHi]);
         const vf d0 = mul(len, _mm256_div_ps(sub(split, sIn), sub(sOut, sIn))), d1 = sub(len, d0);
