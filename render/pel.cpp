@@ -37,6 +37,9 @@ float illumination(const glm::vec3& p, const glm::vec3& g, const glm::vec3& ligh
 
 // A hint's sample starts a walk where it lies within this many spacings of the new sample.
 constexpr float kHintReach = 1.0f;
+// One pair's |dI| times (1 - this) is at most |grad I| computed from both pairs, whatever the
+// rounding (that is a few float ulps, about 1e-7 each).
+constexpr float kPairMargin = 1e-5f;
 
 // The four tangential samples around a centre: +u, -u, +v, -v at distance delta.
 struct PelDetector::Stencil {
@@ -44,6 +47,7 @@ struct PelDetector::Stencil {
   float delta = 0.0f;
   bool inside[4] = {false, false, false, false};
   uint32_t tet[4] = {kBoundary, kBoundary, kBoundary, kBoundary};
+  uint32_t start[4] = {kBoundary, kBoundary, kBoundary, kBoundary};  // where the walks begin
   glm::vec3 p[4], grad[4];
 };
 
@@ -187,43 +191,45 @@ uint32_t PelDetector::locate(const glm::vec3& p, uint32_t start, glm::vec3& grad
   return kBoundary;
 }
 
-void PelDetector::locate4(const glm::vec3 p[4], const uint32_t start[4], uint32_t found[4], glm::vec3 grad[4],
-                          PelStats& stats) const {
-  // The four walks in turns, step by step: they are independent, so the memory accesses of
-  // one overlap those of the others. The same results and counts as four locate() calls.
+void PelDetector::locateSamples(Stencil& st, unsigned mask, PelStats& stats) const {
+  // The walks in turns, step by step: they are independent, so the memory accesses of one
+  // overlap those of the others. The same results and counts as one locate() per sample.
   const Records r = records();
   uint32_t t[4], previous[4];
   int steps[4] = {0, 0, 0, 0};
-  unsigned active = 0xF;
+  unsigned active = mask & 0xFu;
   uint64_t taken = 0;
   for (int k = 0; k < 4; ++k) {
-    t[k] = start[k];
+    t[k] = st.start[k];
     previous[k] = kBoundary;
-    found[k] = kBoundary;
+    if (active & (1u << k)) {
+      st.tet[k] = kBoundary;
+      ++stats.locates;
+    }
   }
-  stats.locates += 4;
   while (active) {
 #pragma GCC unroll 4
     for (int k = 0; k < 4; ++k) {
       if (!(active & (1u << k))) continue;
       ++taken;
       glm::vec4 blend;
-      const Step st = step(r, p[k], t[k], previous[k], blend);
-      if (st == Step::Moved && ++steps[k] < kPelMaxLocateSteps) continue;
-      if (st == Step::Found) {
-        found[k] = t[k];
-        grad[k] = glm::vec3(blend);
+      const Step step_ = step(r, st.p[k], t[k], previous[k], blend);
+      if (step_ == Step::Moved && ++steps[k] < kPelMaxLocateSteps) continue;
+      if (step_ == Step::Found) {
+        st.tet[k] = t[k];
+        st.grad[k] = glm::vec3(blend);
       } else {
         ++stats.outside;
       }
+      st.inside[k] = step_ == Step::Found;
       active &= ~(1u << k);
     }
   }
   stats.locateSteps += taken;
 }
 
-void PelDetector::buildStencil(const Sample& c, const PelSpec& spec, Stencil& st, PelStats& stats,
-                               const Stencil* near, PelHint* hint) const {
+void PelDetector::placeStencil(const Sample& c, const PelSpec& spec, Stencil& st, const Stencil* near,
+                               const PelHint* hint) const {
   const float gl = glm::length(c.grad);
   const glm::vec3 n = gl > 0.0f ? c.grad / gl : glm::vec3(0, 0, 1);
   // Next to a stencil already built (the side points lie gamma, a few pixels, from the
@@ -248,7 +254,6 @@ void PelDetector::buildStencil(const Sample& c, const PelSpec& spec, Stencil& st
   }
   st.delta = spec.alpha * r;
   const glm::vec3 dirs[4] = {st.u, -st.u, st.v, -st.v};
-  uint32_t start[4];
   // The hint's stencil with the nearest centre, and its points within kHintReach spacings.
   int slot = -1;
   if (!near && hint) {
@@ -262,15 +267,19 @@ void PelDetector::buildStencil(const Sample& c, const PelSpec& spec, Stencil& st
   const float hintRadius2 = kHintReach * kHintReach * st.delta * st.delta;
   for (int k = 0; k < 4; ++k) {
     st.p[k] = c.p + st.delta * dirs[k];
-    start[k] = near && near->inside[k] ? near->tet[k] : c.tet;
+    st.start[k] = near && near->inside[k] ? near->tet[k] : c.tet;
     if (slot >= 0 && hint->tet[slot][k] != kBoundary) {
       const glm::vec3 gap = hint->p[slot][k] - st.p[k];
-      if (glm::dot(gap, gap) < hintRadius2) start[k] = hint->tet[slot][k];
+      if (glm::dot(gap, gap) < hintRadius2) st.start[k] = hint->tet[slot][k];
     }
   }
-  locate4(st.p, start, st.tet, st.grad, stats);
-  for (int k = 0; k < 4; ++k) st.inside[k] = st.tet[k] != kBoundary;
-  if (!near && hint) {
+}
+
+void PelDetector::buildStencil(const Sample& c, Stencil& st, const PelSpec& spec, PelStats& stats,
+                               PelHint* hint) const {
+  placeStencil(c, spec, st, nullptr, hint);
+  locateSamples(st, 0xFu, stats);
+  if (hint) {
     const int i = hint->next;
     hint->next = (i + 1) % PelHint::kSlots;
     hint->used = std::max(hint->used, i + 1);
@@ -282,6 +291,15 @@ void PelDetector::buildStencil(const Sample& c, const PelSpec& spec, Stencil& st
   }
 }
 
+// Central where both samples are inside, one-sided where one is (the paper's rule at the
+// boundary); a direction with neither counts as flat.
+float PelDetector::pairDerivative(const Stencil& st, const float I[4], float I0, int plus, int minus) {
+  if (st.inside[plus] && st.inside[minus]) return (I[plus] - I[minus]) / (2.0f * st.delta);
+  if (st.inside[plus]) return (I[plus] - I0) / st.delta;
+  if (st.inside[minus]) return (I0 - I[minus]) / st.delta;
+  return 0.0f;
+}
+
 glm::vec3 PelDetector::illuminationGradient(const Sample& c, const Stencil& st, const glm::vec3& light,
                                             bool& ok, float* curvature) const {
   ok = false;
@@ -290,16 +308,8 @@ glm::vec3 PelDetector::illuminationGradient(const Sample& c, const Stencil& st, 
   float I[4];
   for (int k = 0; k < 4; ++k) I[k] = st.inside[k] ? illumination(st.p[k], st.grad[k], light) : 0.0f;
   const float I0 = illumination(c.p, c.grad, light);
-  // Central where both samples are inside, one-sided where one is (the paper's rule at the
-  // boundary); a direction with neither counts as flat.
-  auto derivative = [&](int plus, int minus) {
-    if (st.inside[plus] && st.inside[minus]) return (I[plus] - I[minus]) / (2.0f * st.delta);
-    if (st.inside[plus]) return (I[plus] - I0) / st.delta;
-    if (st.inside[minus]) return (I0 - I[minus]) / st.delta;
-    return 0.0f;
-  };
   ok = st.inside[0] || st.inside[1] || st.inside[2] || st.inside[3];
-  const float du = derivative(0, 1), dv = derivative(2, 3);
+  const float du = pairDerivative(st, I, I0, 0, 1), dv = pairDerivative(st, I, I0, 2, 3);
   if (curvature && st.inside[0] && st.inside[1] && st.inside[2] && st.inside[3]) {
     const float g2 = du * du + dv * dv;
     if (g2 > 0.0f) {
@@ -319,7 +329,7 @@ PelResult PelDetector::evaluate(const glm::vec3& x, uint32_t tet, const glm::vec
   c.tet = locate(x, tet, c.grad, stats, &c.radius);
   if (c.tet == kBoundary) return result;
   Stencil st;
-  buildStencil(c, spec, st, stats, nullptr, hint);
+  buildStencil(c, st, spec, stats, hint);
   const float gamma = spec.beta * pixelSize;
   const float scale = kPelReferencePixel / pixelSize;
   // The side samples x -+ gamma w depend on the light (through w): located per light, each
@@ -350,7 +360,29 @@ PelResult PelDetector::evaluate(const glm::vec3& x, uint32_t tet, const glm::vec
         side.tet = locate(side.p, c.tet, side.grad, stats, &side.radius);
         if (side.tet == kBoundary) continue;
         Stencil sst;
-        buildStencil(side, spec, sst, stats, near);
+        placeStencil(side, spec, sst, near, nullptr);
+        unsigned rest = 0xFu;
+        if (stopEarly && sst.delta > 0.0f) {
+          // The pair of samples along the basis vector nearer to w first: |grad I| at the
+          // side is at least that pair's |dI|, which often rules the hit out already, and the
+          // other pair is then not located. The margin covers the rounding of |grad I| (a
+          // few ulps), so this rules out only what the full gradient would: the same lines.
+          const int a = std::abs(glm::dot(w, sst.u)) >= std::abs(glm::dot(w, sst.v)) ? 0 : 2;
+          locateSamples(sst, 3u << a, stats);
+          rest &= ~(3u << a);
+          if (sst.inside[a] || sst.inside[a + 1]) {
+            float I[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+            for (int k = a; k < a + 2; ++k)
+              if (sst.inside[k]) I[k] = illumination(sst.p[k], sst.grad[k], light);
+            const float I0 = illumination(side.p, side.grad, light);
+            const float bound = std::abs(pairDerivative(sst, I, I0, a, a + 1)) * (1.0f - kPairMargin);
+            if ((v1 - std::max(vmax, bound)) * measureScale <= spec.epsilon) {
+              vmax = std::max(vmax, bound);
+              break;
+            }
+          }
+        }
+        locateSamples(sst, rest, stats);
         bool sideOk = false;
         const glm::vec3 g = illuminationGradient(side, sst, light, sideOk);
         if (!sideOk) continue;

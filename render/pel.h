@@ -123,14 +123,21 @@ class PelDetector {
   // One step of a location walk towards p from tet t (previous: the tet it came from). Found:
   // blend = the blended (gradient, radius) at p. Moved: t is the next tet.
   static Step step(const Records& r, const glm::vec3& p, uint32_t& t, uint32_t& previous, glm::vec4& blend);
-  // Four locations at once (interleaved walks); found[k] = kBoundary when outside.
-  void locate4(const glm::vec3 p[4], const uint32_t start[4], uint32_t found[4], glm::vec3 grad[4],
-               PelStats& stats) const;
+  // The stencil's samples in `mask` (bit k: sample k) located at once (interleaved walks) from
+  // st.start; st.tet[k] = kBoundary and st.inside[k] = false where outside.
+  void locateSamples(Stencil& st, unsigned mask, PelStats& stats) const;
+  // The stencil's basis, spacing, sample points and walk starts, nothing located yet.
   // near: a stencil a few pixels away whose basis and tets to follow; else hint (if any) gives
   // the walks' starts (its stencil with the nearest centre, where a point lies within one
-  // spacing of this stencil's), and gets this stencil.
-  void buildStencil(const Sample& center, const PelSpec& spec, Stencil& st, PelStats& stats,
-                    const Stencil* near = nullptr, PelHint* hint = nullptr) const;
+  // spacing of this stencil's).
+  void placeStencil(const Sample& center, const PelSpec& spec, Stencil& st, const Stencil* near,
+                    const PelHint* hint) const;
+  // placeStencil, all four samples located, and the stencil given to hint (if any).
+  void buildStencil(const Sample& center, Stencil& st, const PelSpec& spec, PelStats& stats,
+                    PelHint* hint) const;
+  // dI along the stencil's pair (plus, minus) of samples, over the spacing: central where both
+  // are inside, one-sided where one is, 0 where neither. I0 = I at the centre.
+  static float pairDerivative(const Stencil& st, const float I[4], float I0, int plus, int minus);
   // grad I at the centre from its stencil (central differences). With curvature set, also
   // d2I/dw2 along w = grad I / |grad I| from the same samples (the uu and vv differences; no
   // uv term, so an estimate), 0 unless all four samples are inside.
