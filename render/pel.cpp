@@ -213,15 +213,15 @@ void PelDetector::locateSamples(Stencil& st, unsigned mask, PelStats& stats) con
       if (!(active & (1u << k))) continue;
       ++taken;
       glm::vec4 blend;
-      const Step step_ = step(r, st.p[k], t[k], previous[k], blend);
-      if (step_ == Step::Moved && ++steps[k] < kPelMaxLocateSteps) continue;
-      if (step_ == Step::Found) {
+      const Step how = step(r, st.p[k], t[k], previous[k], blend);
+      if (how == Step::Moved && ++steps[k] < kPelMaxLocateSteps) continue;
+      if (how == Step::Found) {
         st.tet[k] = t[k];
         st.grad[k] = glm::vec3(blend);
       } else {
         ++stats.outside;
       }
-      st.inside[k] = step_ == Step::Found;
+      st.inside[k] = how == Step::Found;
       active &= ~(1u << k);
     }
   }

@@ -518,12 +518,12 @@ PHOTIC_WALK_CLONES void Renderer::traceRay(const Ray& ray, float tStart, const R
 
 // ---------------------------------------------------------------------------------------
 // The packet walk: 8 rays side by side in the lanes of AVX2 registers, each in its own cell
-// (no coherence needed: each lane loads its own records). One vector step does for every lane what
-// walkStep() does in the common case: a cell inside the walked part, in front of the eye, a
-// thin segment within the lane's TF piece or across one control point. A lane whose step is
-// anything else (the mesh's boundary or the walked part's, a thick segment, more than one
-// control point, an ambiguous exit, the eye, the step cap) has that step done by walkStep()
-// itself and goes back to its lane. The vector step computes what walkStep() computes,
+// (no coherence needed: each lane loads its own records). One vector step does for every
+// lane what walkStep() does in the common case: a cell inside the walked part, in front of
+// the eye, a thin segment within the lane's TF piece or across one control point. A lane
+// whose step is anything else (the mesh's boundary or the walked part's, a thick segment,
+// more than one control point, an ambiguous exit, the eye, the step cap) has that step done
+// by walkStep() itself and goes back to its lane. The vector step computes what walkStep() computes,
 // operation for operation, in the same order and without FMA (this file is built with
 // -ffp-contract=off): the images are bit for bit those of the one-ray walk
 // (tests/render/packets_test.cpp). Lanes refill from the tile's next pixels as rays finish.
@@ -543,7 +543,7 @@ bool Renderer::packetsAvailable() {
 }
 
 bool Renderer::usesPackets(const RenderSettings& s) const {
-  // Gathers index the records and vertices with 32-bit offsets.
+  // The lanes address the records and vertices with 32-bit offsets.
   const bool volume = s.drawsVolume();
   return s.packets && packetsAvailable() && (volume || !s.isosurfaces.empty()) &&
          (!volume || s.integrator == Integrator::Table) && cells_.size() < (size_t(1) << 28) &&
@@ -684,9 +684,6 @@ struct PieceLanes {
       for (int k = 0; k < kPieceFields; ++k) slots.f[k][i] = row.f[k];
     }
     return load(slots);
-  }
-  void store(PieceSlots& slots, vf m) const {
-    for (int k = 0; k < kPieceFields; ++k) st(slots.f[k], m, f[k]);
   }
 };
 
@@ -1006,7 +1003,7 @@ void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const
     // cell and the ring for those that go on (walkStep's ring update, per lane).
     const int okBits = bits(ok), doneBits = bits(done);
     vectorSteps += uint64_t(__builtin_popcount(unsigned(okBits)));
-    for (int k = 0; k < 4; ++k) st(L.acc[k], ok, acc[k]);
+    for (int k = 0; k < 4; ++k) _mm256_store_ps(L.acc[k], acc[k]);  // changed in lanes ok only
     sti(L.steps, ok, _mm256_add_epi32(steps, ci(1)));
     sti(L.tet, moved, nbTet);
     sti(L.face, moved, _mm256_and_si256(nb, ci(3)));
@@ -1015,7 +1012,13 @@ void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const
     if (anyCrossing) {
       const vf into = land(moved, crossing);
       sti(L.piece, into, j);
-      Q.store(L.p, into);
+      // Q in those lanes is their new piece's row: copied from the table lane by lane.
+      alignas(32) int32_t index[N];
+      _mm256_store_si256(reinterpret_cast<vi*>(index), j);
+      for (unsigned b = unsigned(bits(into)); b; b &= b - 1) {
+        const int i = __builtin_ctz(b);
+        for (int k = 0; k < kPieceFields; ++k) L.p.f[k][i] = pieceTable[size_t(index[i])].f[k];
+      }
     }
     // Slot k is r[io] (replaced by v, its edge becomes d[iy]) or r[ix] (its edge becomes -d[ix]).
     const vf isO[3] = {m1, m2, m0}, isX[3] = {m2, m0, m1};
