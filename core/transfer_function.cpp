@@ -4,6 +4,8 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <mutex>
 #include <sstream>
 #include <type_traits>
 #include <utility>
@@ -210,14 +212,31 @@ PreIntegrator::PreIntegrator(TransferFunction tf, int tableSize) : tf_(std::move
   for (int k = 0; k < kBuckets; ++k)
     bucket_[k] = static_cast<uint16_t>(::photic::upperBound(pts.data(), static_cast<int>(pts.size()),
                                                             bucketLo_ + span * (float(k) / kBuckets)));
-  const int n = size_;
-  psi_.assign(static_cast<size_t>(n) * n, 0.0f);
+  psi_ = psiTableOfSize(size_);
+  psiData_ = psi_->data();
+}
+
+std::shared_ptr<const std::vector<float>> PreIntegrator::psiTableOfSize(int n) {
+  static std::mutex mutex;
+  static std::map<int, std::shared_ptr<const std::vector<float>>> tables;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    auto it = tables.find(n);
+    if (it != tables.end()) return it->second;
+  }
+  // Computed without the lock held (the parallel loop's thread may run another task that
+  // asks for a table); two threads asking at once for a new size both compute it, the same.
+  auto psi = std::make_shared<std::vector<float>>(static_cast<size_t>(n) * n, 0.0f);
   // Node n-1 is tauD = infinity on that axis, where Psi -> 0 (left at 0).
   tbb::parallel_for(0, n - 1, [&](int j) {
     const double tb = tauDOfCoord(double(j) / (n - 1));
     for (int i = 0; i < n - 1; ++i)
-      psi_[static_cast<size_t>(j) * n + i] = static_cast<float>(psiExact(tauDOfCoord(double(i) / (n - 1)), tb));
+      (*psi)[static_cast<size_t>(j) * n + i] = static_cast<float>(psiExact(tauDOfCoord(double(i) / (n - 1)), tb));
   });
+  std::lock_guard<std::mutex> lock(mutex);
+  auto& slot = tables[n];
+  if (!slot) slot = std::move(psi);
+  return slot;
 }
 
 namespace {
@@ -239,7 +258,7 @@ inline float lookupPsi(const float* psi, int n, float tauFD, float tauBD) {
 
 }  // namespace
 
-float PreIntegrator::psiTable(float tauFD, float tauBD) const { return lookupPsi(psi_.data(), size_, tauFD, tauBD); }
+float PreIntegrator::psiTable(float tauFD, float tauBD) const { return lookupPsi(psiData_, size_, tauFD, tauBD); }
 
 // Psi(a, b) = int_0^1 exp(-phi(u)) du with phi(u) = a u + (b - a) u^2 / 2 (tau linear from a
 // to b over a unit length). Composite 16-point Gauss-Legendre: the panels split [0, U] where phi
@@ -296,7 +315,7 @@ glm::vec4 PreIntegrator::integrate(float sf, float sb, float length) const {
     R alpha, zeta, psi;
     transmittance(x, alpha, zeta);
     if constexpr (kExact) psi = psiExact(a, b);
-    else psi = std::max(a, b) < detail::kThinPiece ? detail::thinPsi(a, b) : lookupPsi(psi_.data(), size_, a, b);
+    else psi = std::max(a, b) < detail::kThinPiece ? detail::thinPsi(a, b) : lookupPsi(psiData_, size_, a, b);
     psi = std::min(std::max(psi, zeta), R(1));  // zeta <= Psi <= 1 holds exactly
     const V3 rgb = cf * (R(1) - psi) + cb * (psi - zeta);
     const R w = R(1) - acc.a;

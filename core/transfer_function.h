@@ -8,6 +8,7 @@
 // I = int_0^D C(t) tau(t) T(t) dt with T(t) = exp(-int_0^t tau); alpha = 1 - T(D).
 // Results are premultiplied RGBA, composited front to back.
 #include <algorithm>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -109,8 +110,12 @@ class PreIntegrator {
   // psi_[j * size_ + i], i from the front tauD, j from the back; node i at
   // w = i / (size_ - 1) with w = 1 - (1 - gamma)^(1/4) = 1 - (1 + tauD)^(-1/4),
   // gamma = tauD / (1 + tauD): gamma warped so that Psi ~ sqrt(1 - gamma) near gamma = 1 is
-  // smooth in w; the last node (tauD = infinity) holds Psi = 0.
-  std::vector<float> psi_;
+  // smooth in w; the last node (tauD = infinity) holds Psi = 0. It depends on the size alone:
+  // one table per size is computed in a process and shared (a sweep that changes the TF from
+  // frame to frame builds a PreIntegrator per frame); psiData_ is its first element.
+  std::shared_ptr<const std::vector<float>> psi_;
+  const float* psiData_ = nullptr;
+  static std::shared_ptr<const std::vector<float>> psiTableOfSize(int n);
   // Control-point search in O(1): bucket k of kBuckets uniform buckets over [v0, v_last]
   // holds the index of the first point above the bucket's start.
   // Index of the first control point above s.

@@ -112,6 +112,21 @@ TEST(PreIntegrationTable, MatchesExactOverTheWholeDomain) {
   EXPECT_NEAR(pre.psiTable(1e30f, 1e30f), 0.0f, 1e-6f);
 }
 
+TEST(PreIntegrationTable, OneTablePerSizeWhateverTheTransferFunction) {
+  // Psi depends on the table size alone, so tables of one size are computed once per
+  // process and shared: another TF, or the same one again, looks up the same values, and
+  // another size has its own nodes (and still matches the exact Psi).
+  const PreIntegrator a(sevenPoints(), 64);
+  const PreIntegrator b(TransferFunction({{0.0f, glm::vec3(1.0f), 3.0f}, {1.0f, glm::vec3(0.5f), 0.0f}}), 64);
+  const PreIntegrator c(sevenPoints(), 96);
+  for (float x : {0.0f, 0.01f, 0.3f, 1.0f, 7.5f, 40.0f, 1e4f})
+    for (float y : {0.0f, 0.02f, 0.5f, 2.0f, 11.0f, 300.0f}) {
+      EXPECT_EQ(a.psiTable(x, y), b.psiTable(x, y)) << x << ", " << y;
+      EXPECT_NEAR(c.psiTable(x, y), PreIntegrator::psiExact(x, y), 2e-3) << x << ", " << y;
+    }
+  EXPECT_NE(a.psiTable(0.3f, 2.0f), c.psiTable(0.3f, 2.0f));  // other nodes, other rounding
+}
+
 TEST(PreIntegrationSegment, BeerLambertForConstantScalar) {
   const TransferFunction tf = sevenPoints();
   const PreIntegrator pre(tf);
