@@ -217,12 +217,15 @@ PreIntegrator::PreIntegrator(TransferFunction tf, int tableSize) : tf_(std::move
 }
 
 std::shared_ptr<const std::vector<float>> PreIntegrator::psiTableOfSize(int n) {
+  // Weak references: a table lives while a PreIntegrator holds it (a sweep builds the next
+  // frame's before it drops the last one's), so sizes no longer used are freed (4096 is 64 MB).
   static std::mutex mutex;
-  static std::map<int, std::shared_ptr<const std::vector<float>>> tables;
+  static std::map<int, std::weak_ptr<const std::vector<float>>> tables;
   {
     std::lock_guard<std::mutex> lock(mutex);
     auto it = tables.find(n);
-    if (it != tables.end()) return it->second;
+    if (it != tables.end())
+      if (auto table = it->second.lock()) return table;
   }
   // Computed without the lock held (the parallel loop's thread may run another task that
   // asks for a table); two threads asking at once for a new size both compute it, the same.
@@ -234,9 +237,11 @@ std::shared_ptr<const std::vector<float>> PreIntegrator::psiTableOfSize(int n) {
       (*psi)[static_cast<size_t>(j) * n + i] = static_cast<float>(psiExact(tauDOfCoord(double(i) / (n - 1)), tb));
   });
   std::lock_guard<std::mutex> lock(mutex);
-  auto& slot = tables[n];
-  if (!slot) slot = std::move(psi);
-  return slot;
+  std::weak_ptr<const std::vector<float>>& slot = tables[n];
+  if (auto table = slot.lock()) return table;
+  std::shared_ptr<const std::vector<float>> table = std::move(psi);
+  slot = table;
+  return table;
 }
 
 namespace {

@@ -111,8 +111,8 @@ class PreIntegrator {
   // w = i / (size_ - 1) with w = 1 - (1 - gamma)^(1/4) = 1 - (1 + tauD)^(-1/4),
   // gamma = tauD / (1 + tauD): gamma warped so that Psi ~ sqrt(1 - gamma) near gamma = 1 is
   // smooth in w; the last node (tauD = infinity) holds Psi = 0. It depends on the size alone:
-  // one table per size is computed in a process and shared (a sweep that changes the TF from
-  // frame to frame builds a PreIntegrator per frame); psiData_ is its first element.
+  // PreIntegrators of one size that exist together share one (a sweep that changes the TF
+  // from frame to frame builds a PreIntegrator per frame); psiData_ is its first element.
   std::shared_ptr<const std::vector<float>> psi_;
   const float* psiData_ = nullptr;
   static std::shared_ptr<const std::vector<float>> psiTableOfSize(int n);

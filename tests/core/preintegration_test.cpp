@@ -113,9 +113,9 @@ TEST(PreIntegrationTable, MatchesExactOverTheWholeDomain) {
 }
 
 TEST(PreIntegrationTable, OneTablePerSizeWhateverTheTransferFunction) {
-  // Psi depends on the table size alone, so tables of one size are computed once per
-  // process and shared: another TF, or the same one again, looks up the same values, and
-  // another size has its own nodes (and still matches the exact Psi).
+  // Psi depends on the table size alone, so tables of one size that exist together share
+  // it: another TF looks up the same values, another size has its own nodes (and still
+  // matches the exact Psi), and a table built after all of a size are gone is the same.
   const PreIntegrator a(sevenPoints(), 64);
   const PreIntegrator b(TransferFunction({{0.0f, glm::vec3(1.0f), 3.0f}, {1.0f, glm::vec3(0.5f), 0.0f}}), 64);
   const PreIntegrator c(sevenPoints(), 96);
@@ -125,6 +125,13 @@ TEST(PreIntegrationTable, OneTablePerSizeWhateverTheTransferFunction) {
       EXPECT_NEAR(c.psiTable(x, y), PreIntegrator::psiExact(x, y), 2e-3) << x << ", " << y;
     }
   EXPECT_NE(a.psiTable(0.3f, 2.0f), c.psiTable(0.3f, 2.0f));  // other nodes, other rounding
+  float before;
+  {
+    const PreIntegrator d(sevenPoints(), 80);
+    before = d.psiTable(0.3f, 2.0f);
+  }
+  const PreIntegrator e(sevenPoints(), 80);  // size 80's table was freed with d: built again
+  EXPECT_EQ(before, e.psiTable(0.3f, 2.0f));
 }
 
 TEST(PreIntegrationSegment, BeerLambertForConstantScalar) {
