@@ -626,14 +626,9 @@ inline void sti(int32_t* p, vf m, vi v) {
   _mm256_store_si256(q, blendi(m, _mm256_load_si256(q), v));
 }
 
-// Gathers are slow on the AMD cores this runs on (4 vpgatherdd of 8 lanes took 30-35 ns here,
-// 8 row loads and a transpose 16 ns): lane i's 4 words at base + off[i] by one 16-byte load
-// each, transposed, so that out[k] holds word k of every lane. The same values as 4 gathers.
-inline void loadRows(const float* base, const int32_t off[8], vf out[4]) {
-  auto pair = [&](int i) {
-    return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(base + off[i])), _mm_loadu_ps(base + off[i + 4]), 1);
-  };
-  const vf t0 = pair(0), t1 = pair(1), t2 = pair(2), t3 = pair(3);
+// Four registers, each holding two lanes' rows of 4 words (lane i in the low half, lane i + 4
+// in the high half, i = 0-3), transposed: out[k] holds word k of lanes 0-7.
+inline void transposeRows(vf t0, vf t1, vf t2, vf t3, vf out[4]) {
   const __m256d u0 = _mm256_castps_pd(_mm256_unpacklo_ps(t0, t1)), u1 = _mm256_castps_pd(_mm256_unpackhi_ps(t0, t1));
   const __m256d u2 = _mm256_castps_pd(_mm256_unpacklo_ps(t2, t3)), u3 = _mm256_castps_pd(_mm256_unpackhi_ps(t2, t3));
   out[0] = _mm256_castpd_ps(_mm256_unpacklo_pd(u0, u2));
@@ -641,27 +636,32 @@ inline void loadRows(const float* base, const int32_t off[8], vf out[4]) {
   out[2] = _mm256_castpd_ps(_mm256_unpacklo_pd(u1, u3));
   out[3] = _mm256_castpd_ps(_mm256_unpackhi_pd(u1, u3));
 }
+// Gathers are slow on the AMD cores this runs on (4 vpgatherdd of 8 lanes took 30-35 ns here,
+// 8 row loads and a transpose 16 ns): lane i's 4 words at base + off[i] by one 16-byte load
+// each, transposed, so that out[k] holds word k of every lane. The same values as 4 gathers.
+inline void loadRows(const float* base, const int32_t off[8], vf out[4]) {
+  auto pair = [&](int i) {
+    return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(base + off[i])), _mm_loadu_ps(base + off[i + 4]), 1);
+  };
+  transposeRows(pair(0), pair(1), pair(2), pair(3), out);
+}
 // The same for 32-byte records (Renderer::WalkCell, 32-byte aligned): lo[k] word k, hi[k]
 // word 4 + k of lane i's record at base + off[i].
 inline void loadRecords(const int32_t* base, const int32_t off[8], vi lo[4], vi hi[4]) {
   vf r[8];
   for (int i = 0; i < 8; ++i) r[i] = _mm256_castsi256_ps(_mm256_load_si256(reinterpret_cast<const vi*>(base + off[i])));
-  auto transpose = [](vf t0, vf t1, vf t2, vf t3, vi out[4]) {
-    const __m256d u0 = _mm256_castps_pd(_mm256_unpacklo_ps(t0, t1)), u1 = _mm256_castps_pd(_mm256_unpackhi_ps(t0, t1));
-    const __m256d u2 = _mm256_castps_pd(_mm256_unpacklo_ps(t2, t3)), u3 = _mm256_castps_pd(_mm256_unpackhi_ps(t2, t3));
-    out[0] = _mm256_castpd_si256(_mm256_unpacklo_pd(u0, u2));
-    out[1] = _mm256_castpd_si256(_mm256_unpackhi_pd(u0, u2));
-    out[2] = _mm256_castpd_si256(_mm256_unpacklo_pd(u1, u3));
-    out[3] = _mm256_castpd_si256(_mm256_unpackhi_pd(u1, u3));
-  };
   // Lane i's low half and lane i + 4's in one register, then the same for the high halves.
-  vf l[4], h[4];
+  vf l[4], h[4], lw[4], hw[4];
   for (int i = 0; i < 4; ++i) {
     l[i] = _mm256_permute2f128_ps(r[i], r[i + 4], 0x20);
     h[i] = _mm256_permute2f128_ps(r[i], r[i + 4], 0x31);
   }
-  transpose(l[0], l[1], l[2], l[3], lo);
-  transpose(h[0], h[1], h[2], h[3], hi);
+  transposeRows(l[0], l[1], l[2], l[3], lw);
+  transposeRows(h[0], h[1], h[2], h[3], hw);
+  for (int k = 0; k < 4; ++k) {
+    lo[k] = _mm256_castps_si256(lw[k]);
+    hi[k] = _mm256_castps_si256(hw[k]);
+  }
 }
 
 // A piece per lane in registers.
