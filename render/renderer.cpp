@@ -523,9 +523,9 @@ PHOTIC_WALK_CLONES void Renderer::traceRay(const Ray& ray, float tStart, const R
 // the eye, a thin segment within the lane's TF piece or across one control point. A lane
 // whose step is anything else (the mesh's boundary or the walked part's, a thick segment,
 // more than one control point, an ambiguous exit, the eye, the step cap) has that step done
-// by walkStep() itself and goes back to its lane. The vector step computes what walkStep() computes,
-// operation for operation, in the same order and without FMA (this file is built with
-// -ffp-contract=off): the images are bit for bit those of the one-ray walk
+// by walkStep() itself and goes back to its lane. The vector step computes what walkStep()
+// computes, operation for operation, in the same order and without FMA (this file is built
+// with -ffp-contract=off): the images are bit for bit those of the one-ray walk
 // (tests/render/packets_test.cpp). Lanes refill from the tile's next pixels as rays finish.
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__)
 #define PHOTIC_HAVE_PACKETS 1
@@ -676,6 +676,11 @@ struct PieceLanes {
   // a time through slots (the lanes not in m keep what slots held): in a vector step only one
   // or two lanes cross into a new piece, and 13 gathers cost far more than their few loads.
   static PieceLanes gather(const PieceRow* table, vi j, vf m, PieceSlots& slots) {
+    copyRows(table, j, m, slots);
+    return load(slots);
+  }
+  // Row j[i] of the table into lane i of slots, for the lanes in m.
+  static void copyRows(const PieceRow* table, vi j, vf m, PieceSlots& slots) {
     alignas(32) int32_t index[8];
     _mm256_store_si256(reinterpret_cast<vi*>(index), j);
     for (unsigned b = unsigned(bits(m)); b; b &= b - 1) {
@@ -683,7 +688,6 @@ struct PieceLanes {
       const PieceRow& row = table[index[i]];
       for (int k = 0; k < kPieceFields; ++k) slots.f[k][i] = row.f[k];
     }
-    return load(slots);
   }
 };
 
@@ -834,8 +838,9 @@ void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const
       walks[i] = Walk{};
       outs[i] = PixelOut{};
       outs[i].pelHint = &hint;
-      outs[i].farthestEntry = coverage.farthest(x0 + p % tileW, y0 + p / tileW);
-      const Ray ray = camera.ray(x0 + p % tileW + 0.5, y0 + p / tileW + 0.5);
+      const int x = x0 + p % tileW, y = y0 + p / tileW;
+      outs[i].farthestEntry = coverage.farthest(x, y);
+      const Ray ray = camera.ray(x + 0.5, y + 0.5);
       const float back = startDistance(ray);
       if (beginWalk<kIso>(Ray{ray.origin - back * ray.direction, ray.direction}, back, entry, walks[i],
                           outs[i].farthestEntry, stats)) {
@@ -1012,13 +1017,7 @@ void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const
     if (anyCrossing) {
       const vf into = land(moved, crossing);
       sti(L.piece, into, j);
-      // Q in those lanes is their new piece's row: copied from the table lane by lane.
-      alignas(32) int32_t index[N];
-      _mm256_store_si256(reinterpret_cast<vi*>(index), j);
-      for (unsigned b = unsigned(bits(into)); b; b &= b - 1) {
-        const int i = __builtin_ctz(b);
-        for (int k = 0; k < kPieceFields; ++k) L.p.f[k][i] = pieceTable[size_t(index[i])].f[k];
-      }
+      PieceLanes::copyRows(pieceTable.data(), j, into, L.p);  // Q in those lanes: their new piece
     }
     // Slot k is r[io] (replaced by v, its edge becomes d[iy]) or r[ix] (its edge becomes -d[ix]).
     const vf isO[3] = {m1, m2, m0}, isX[3] = {m2, m0, m1};
