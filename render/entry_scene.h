@@ -57,6 +57,14 @@ class EntryScene {
     float farthest(int x, int y) const {
       return depth.empty() ? INFINITY : depth[size_t(y >> shift) * size_t(columns) + size_t(x >> shift)];
     }
+    // Whether no pixel of [x0, x1) x [y0, y1) (a non-empty rectangle) can be entered.
+    bool noneIn(int x0, int y0, int x1, int y1) const {
+      if (depth.empty()) return false;
+      for (int by = y0 >> shift; by <= (y1 - 1) >> shift; ++by)
+        for (int bx = x0 >> shift; bx <= (x1 - 1) >> shift; ++bx)
+          if (depth[size_t(by) * size_t(columns) + size_t(bx)] != -INFINITY) return false;
+      return true;
+    }
   };
   Coverage coverage(const Camera& camera, int shift) const;
 

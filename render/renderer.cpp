@@ -5,6 +5,10 @@
 #include <cmath>
 #include <limits>
 
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -835,11 +839,13 @@ void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const
     while (next < count) {
       const int p = next++;
       ++stats.rays;
+      const int x = x0 + p % tileW, y = y0 + p / tileW;
+      const float farthest = coverage.farthest(x, y);
+      if (farthest == -INFINITY) continue;  // no entry: the background render() filled in
       walks[i] = Walk{};
       outs[i] = PixelOut{};
       outs[i].pelHint = &hint;
-      const int x = x0 + p % tileW, y = y0 + p / tileW;
-      outs[i].farthestEntry = coverage.farthest(x, y);
+      outs[i].farthestEntry = farthest;
       const Ray ray = camera.ray(x + 0.5, y + 0.5);
       const float back = startDistance(ray);
       if (beginWalk<kIso>(Ray{ray.origin - back * ray.direction, ray.direction}, back, entry, walks[i],
@@ -1092,10 +1098,33 @@ void Renderer::dispatch(const Ray& ray, float tStart, const RenderSettings& s, c
   }
 }
 
+namespace {
+
+// A frame layer of n values: its pages asked for as transparent huge pages where the kernel
+// offers them on request (Linux, "madvise" mode), before it is first written. A 1024x1024
+// frame's layers are 38 MB, and a fresh frame faulted them in 4 kB at a time: about 9,700
+// page faults, most of a frame's serial part on the small meshes.
+template <typename T>
+void layer(std::vector<T>& v, size_t n, const T& value) {
+  v.clear();
+  v.reserve(n);
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  constexpr uintptr_t kHuge = uintptr_t(2) << 20;
+  const uintptr_t lo = (reinterpret_cast<uintptr_t>(v.data()) + kHuge - 1) & ~(kHuge - 1);
+  const uintptr_t hi = (reinterpret_cast<uintptr_t>(v.data() + n)) & ~(kHuge - 1);
+  if (hi > lo) madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);  // a hint: failure is harmless
+#endif
+  v.assign(n, value);
+}
+
+}  // namespace
+
+glm::vec4 Renderer::overBackground(const glm::vec4& acc, const glm::vec4& bg) {
+  return acc + (1.0f - acc.a) * glm::vec4(glm::vec3(bg) * bg.a, bg.a);
+}
+
 void Renderer::writePixel(Frame& frame, size_t i, const PixelOut& out, const glm::vec4& bg) const {
-  glm::vec4 c = out.acc;
-  c += (1.0f - c.a) * glm::vec4(glm::vec3(bg) * bg.a, bg.a);
-  frame.color[i] = c;
+  frame.color[i] = overBackground(out.acc, bg);
   if (out.iso >= 0) {
     frame.depth[i] = out.depth / static_cast<float>(mesh_.normalization.scale);
     frame.normal[i] = out.normal;
@@ -1118,15 +1147,18 @@ Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStat
   frame.width = W;
   frame.height = H;
   const size_t n = size_t(W) * size_t(H);
-  frame.color.assign(n, glm::vec4(0.0f));
-  frame.depth.assign(n, INFINITY);
-  frame.normal.assign(n, glm::vec3(0.0f));
-  frame.isoId.assign(n, -1);
+  const glm::vec4 bg = s.background;
+  // Every pixel starts as writePixel() leaves a ray that enters nothing, so that the rays
+  // the coverage cull rules out need not write at all.
+  layer(frame.color, n, overBackground(glm::vec4(0.0f), bg));
+  layer(frame.depth, n, float(INFINITY));
+  layer(frame.normal, n, glm::vec3(0.0f));
+  layer(frame.isoId, n, int32_t(-1));
   const bool lines = std::any_of(s.isosurfaces.begin(), s.isosurfaces.end(), [](const IsoSpec& i) { return i.pel.enabled; });
   if (lines) {
-    frame.lineMask.assign(n, 0);
-    frame.lineStrength.assign(n, NAN);
-    frame.lineScaled.assign(n, NAN);
+    layer(frame.lineMask, n, uint8_t(0));
+    layer(frame.lineStrength, n, float(NAN));
+    layer(frame.lineScaled, n, float(NAN));
   }
   const View view = makeView(camera);
   const std::shared_ptr<const WalkRegion> region = walkRegion(s);
@@ -1136,7 +1168,6 @@ Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStat
   const int tile = std::max(1, s.tileSize);
   const int tilesX = (W + tile - 1) / tile, tilesY = (H + tile - 1) / tile;
   std::vector<RenderStats> tileStats(size_t(tilesX) * tilesY);
-  const glm::vec4 bg = s.background;
   const int totalTiles = tilesX * tilesY;
   std::atomic<int> tilesDone{0};
   std::atomic_flag reporting = ATOMIC_FLAG_INIT;
@@ -1147,7 +1178,9 @@ Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStat
       const int x0 = (ti % tilesX) * tile, y0 = (ti / tilesX) * tile;
       PelHint hint;
       const int x1 = std::min(W, x0 + tile), y1 = std::min(H, y0 + tile);
-      if (packets) {
+      if (coverage.noneIn(x0, y0, x1, y1)) {
+        st.rays += uint64_t(x1 - x0) * uint64_t(y1 - y0);  // no ray of the tile enters: background
+      } else if (packets) {
         if (!s.drawsVolume())
           tracePackets<false, true>(camera, s, view, region.get(), coverage, x0, y0, x1, y1, frame, st);
         else if (!s.isosurfaces.empty())
@@ -1157,10 +1190,12 @@ Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStat
       } else {
       for (int y = y0; y < y1; ++y)
         for (int x = x0; x < x1; ++x) {
+          ++st.rays;
+          const float farthest = coverage.farthest(x, y);
+          if (farthest == -INFINITY) continue;  // no entry: the background
           PixelOut out;
           out.pelHint = &hint;
-          ++st.rays;
-          out.farthestEntry = coverage.farthest(x, y);
+          out.farthestEntry = farthest;
           Ray ray = camera.ray(x + 0.5, y + 0.5);
           float back = startDistance(ray);
           Ray walk{ray.origin - back * ray.direction, ray.direction};
@@ -1296,8 +1331,7 @@ glm::vec4 Renderer::tracePixel(const Camera& camera, const RenderSettings& s, in
   RenderStats st;
   const std::shared_ptr<const WalkRegion> region = walkRegion(s);
   dispatch(walk, back, s, makeView(camera), region.get(), out, st, &steps);
-  const glm::vec4 bg = s.background;
-  return out.acc + (1.0f - out.acc.a) * glm::vec4(glm::vec3(bg) * bg.a, bg.a);
+  return overBackground(out.acc, s.background);
 }
 
 float Renderer::boundaryT(const glm::vec3& origin, const glm::vec3& direction, uint32_t code, float fallback) const {

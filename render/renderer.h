@@ -220,6 +220,8 @@ class Renderer {
   bool hitsBounds(const Ray& ray) const;
   // Pixel i of the frame from a ray's result, over the background bg.
   void writePixel(Frame& frame, size_t i, const PixelOut& out, const glm::vec4& bg) const;
+  // A ray's colour acc (premultiplied) over the background bg (straight alpha).
+  static glm::vec4 overBackground(const glm::vec4& acc, const glm::vec4& bg);
   double facePlaneT(const Ray& ray, uint32_t faceCode) const;
   float boundaryT(const glm::vec3& origin, const glm::vec3& direction, uint32_t faceCode, float fallback) const;
 

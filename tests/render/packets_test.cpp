@@ -8,6 +8,7 @@
 
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -166,6 +167,38 @@ TEST(Packets, SameFrameWithIsosurfacesAndLines) {
   expectSameWithCull(*fx.renderer, test::lookAt({1.4, -2.1, 1.6}, 96, 80, 40.0), lines, "lines");
   lines.style = RenderStyle::Lines;
   expectSameFrame(*fx.renderer, test::lookAt({1.4, -2.1, 1.6}, 96, 80, 40.0), lines, "lines style");
+}
+
+// The mesh small in a large image: most tiles no ray of which can enter are not traced at all
+// (their pixels keep the background render() starts every pixel with), and in the others the
+// rays of blocks no entry face reaches skip their set-up. The same frame as with the cull off,
+// where every ray is traced and written, over a coloured translucent background, in both walks.
+TEST(Packets, TilesNoRayEntersAreTheBackground) {
+  RenderFixture fx(torusGrid(10), torusTf(1.0f));
+  const Camera far = test::lookAt({6.0, -9.0, 7.0}, 150, 130, 30.0);
+  for (bool packets : {false, true}) {
+    RenderSettings s;
+    s.packets = packets;
+    s.background = glm::vec4(0.2f, 0.5f, 0.7f, 0.6f);
+    s.isosurfaces = {IsoSpec{0.0f, glm::vec3(0.9f, 0.8f, 0.7f), 0.6f, {}}};
+    s.isosurfaces[0].pel.enabled = true;
+    s.lights = {LightSpec{}};
+    const std::string what = packets ? "packets" : "one ray";
+    const auto [off, on] = expectSameBits(*fx.renderer, far, s, &RenderSettings::coverageCull, what);
+    EXPECT_EQ(on.rays, uint64_t(150 * 130)) << what;
+    EXPECT_GT(on.raysInMesh, 300u) << what;  // the mesh is in the picture
+    EXPECT_LT(on.entryQueries, off.entryQueries) << what;
+    // A corner pixel: the background as writePixel() composites it over nothing.
+    RenderStats again;
+    const Frame f = fx.renderer->render(far, s, again);
+    const glm::vec4 bg = s.background;
+    EXPECT_EQ(f.color[0], glm::vec4(glm::vec3(bg) * bg.a, bg.a)) << what;
+    EXPECT_EQ(f.isoId[0], -1) << what;
+    EXPECT_EQ(f.lineMask[0], 0) << what;
+    // Most of the image is background: whole tiles of it.
+    const size_t background = size_t(std::count(f.isoId.begin(), f.isoId.end(), -1));
+    EXPECT_GT(background, f.isoId.size() * 3 / 4) << what;
+  }
 }
 
 TEST(Packets, ThickSegmentsAndOpaqueVolumes) {
