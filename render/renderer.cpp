@@ -677,21 +677,23 @@ struct PieceLanes {
     return p;
   }
   // Piece j[i] of the table (one row of kPieceFields floats per piece) in lanes m, one lane at
-  // a time through slots (the lanes not in m keep what slots held): in a vector step only one
-  // or two lanes cross into a new piece, and 13 gathers cost far more than their few loads.
-  static PieceLanes gather(const PieceRow* table, vi j, vf m, PieceSlots& slots) {
-    copyRows(table, j, m, slots);
-    return load(slots);
-  }
-  // Row j[i] of the table into lane i of slots, for the lanes in m.
-  static void copyRows(const PieceRow* table, vi j, vf m, PieceSlots& slots) {
+  // a time, each field broadcast from the row and blended into its lane (the other lanes are
+  // 0): in a vector step only one or two lanes cross into a new piece, 13 gathers cost far
+  // more than their few loads, and lanes written to memory one by one and read back as
+  // vectors would wait for the stores to retire.
+  static PieceLanes gather(const PieceRow* table, vi j, vf m) {
     alignas(32) int32_t index[8];
     _mm256_store_si256(reinterpret_cast<vi*>(index), j);
+    PieceLanes p;
+    for (int k = 0; k < kPieceFields; ++k) p.f[k] = _mm256_setzero_ps();
+    const vi lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
     for (unsigned b = unsigned(bits(m)); b; b &= b - 1) {
       const int i = __builtin_ctz(b);
+      const vf lane = asf(_mm256_cmpeq_epi32(lanes, _mm256_set1_epi32(i)));
       const PieceRow& row = table[index[i]];
-      for (int k = 0; k < kPieceFields; ++k) slots.f[k][i] = row.f[k];
+      for (int k = 0; k < kPieceFields; ++k) p.f[k] = blend(lane, p.f[k], _mm256_broadcast_ss(&row.f[k]));
     }
+    return p;
   }
 };
 
@@ -758,7 +760,6 @@ void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const
   // The TF's pieces, one row of fields (PieceField) each, for the lanes' loads.
   const size_t pieces = size_t(pre_.pieceCount());
   std::vector<PieceRow> pieceTable(pieces);
-  PieceSlots crossed{};  // the pieces crossed into, by lane (PieceLanes::gather)
   for (size_t i = 0; i < pieces; ++i) {
     const PreIntegrator::Piece& p = pre_.piece(int(i));
     const float clearBits = p.transparent ? -std::numeric_limits<float>::quiet_NaN() : 0.0f;  // sign set: a blend mask
@@ -987,7 +988,7 @@ void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const
         const vf up = PHOTIC_CMP(sOut, P.f[kHi], _CMP_GE_OQ);
         j = _mm256_add_epi32(j, blendi(up, ci(-1), ci(1)));
         const vf validJ = land(crossing, landnot(asf(_mm256_cmpgt_epi32(pieceCount, j)), asf(_mm256_cmpgt_epi32(ci(0), j))));
-        Q = PieceLanes::gather(pieceTable.data(), j, validJ, crossed);
+        Q = PieceLanes::gather(pieceTable.data(), j, validJ);
         const vf qIn = land(PHOTIC_CMP(sOut, Q.f[kLo], _CMP_GE_OQ), PHOTIC_CMP(sOut, Q.f[kHi], _CMP_LT_OQ));
         const vf split = blend(up, P.f[kLo], P.f[kHi]);
         const vf d0 = mul(len, _mm256_div_ps(sub(split, sIn), sub(sOut, sIn))), d1 = sub(len, d0);
@@ -1023,7 +1024,7 @@ void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const
     if (anyCrossing) {
       const vf into = land(moved, crossing);
       sti(L.piece, into, j);
-      PieceLanes::copyRows(pieceTable.data(), j, into, L.p);  // Q in those lanes: their new piece
+      for (int k = 0; k < kPieceFields; ++k) st(L.p.f[k], into, Q.f[k]);  // their new piece (into is in validJ)
     }
     // Slot k is r[io] (replaced by v, its edge becomes d[iy]) or r[ix] (its edge becomes -d[ix]).
     const vf isO[3] = {m1, m2, m0}, isX[3] = {m2, m0, m1};
@@ -1345,8 +1346,9 @@ double Renderer::facePlaneT(const Ray& ray, uint32_t code) const {
   // In double: Embree's float t is itself off by a few ulps on grazing faces.
   const glm::uvec4& q = cells_[codeTet(code)].vertex;
   const auto& fv = kFaceVertices[codeFace(code)];
-  glm::dvec3 a(mesh_.positions[q[fv[0]]]), b(mesh_.positions[q[fv[1]]]), c(mesh_.positions[q[fv[2]]]);
-  glm::dvec3 n = glm::cross(b - a, c - a);
+  // The walk's own copy of the positions (the lines the walk has just read).
+  const glm::dvec3 a{glm::vec3(vertices_[q[fv[0]]])}, b{glm::vec3(vertices_[q[fv[1]]])}, c{glm::vec3(vertices_[q[fv[2]]])};
+  const glm::dvec3 n = glm::cross(b - a, c - a);
   return glm::dot(n, a - glm::dvec3(ray.origin)) / glm::dot(n, glm::dvec3(ray.direction));
 }
 
