@@ -1103,8 +1103,8 @@ namespace {
 
 // A frame layer of n values: its pages asked for as transparent huge pages where the kernel
 // offers them on request (Linux, "madvise" mode), before it is first written. A 1024x1024
-// frame's layers are 38 MB, and a fresh frame faulted them in 4 kB at a time: about 9,700
-// page faults, most of a frame's serial part on the small meshes.
+// frame's layers are 38 MB (47 MB with lines), and a fresh frame faulted them in 4 kB at a
+// time: about 9,200 page faults, most of a frame's serial part on the small meshes.
 template <typename T>
 void layer(std::vector<T>& v, size_t n, const T& value) {
   v.clear();

@@ -195,7 +195,7 @@ TEST(Packets, TilesNoRayEntersAreTheBackground) {
     EXPECT_EQ(f.color[0], glm::vec4(glm::vec3(bg) * bg.a, bg.a)) << what;
     EXPECT_EQ(f.isoId[0], -1) << what;
     EXPECT_EQ(f.lineMask[0], 0) << what;
-    // Most of the image is background: whole tiles of it.
+    // Most of the image is background (most of its 10 x 9 tiles are, too).
     const size_t background = size_t(std::count(f.isoId.begin(), f.isoId.end(), -1));
     EXPECT_GT(background, f.isoId.size() * 3 / 4) << what;
   }
