@@ -11,6 +11,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 
 #include "core/error.h"
 #include "core/timer.h"
@@ -1149,23 +1150,33 @@ Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStat
   frame.height = H;
   const size_t n = size_t(W) * size_t(H);
   const glm::vec4 bg = s.background;
-  // Every pixel starts as writePixel() leaves a ray that enters nothing, so that the rays
-  // the coverage cull rules out need not write at all.
-  layer(frame.color, n, overBackground(glm::vec4(0.0f), bg));
-  layer(frame.depth, n, float(INFINITY));
-  layer(frame.normal, n, glm::vec3(0.0f));
-  layer(frame.isoId, n, int32_t(-1));
   const bool lines = std::any_of(s.isosurfaces.begin(), s.isosurfaces.end(), [](const IsoSpec& i) { return i.pel.enabled; });
-  if (lines) {
-    layer(frame.lineMask, n, uint8_t(0));
-    layer(frame.lineStrength, n, float(NAN));
-    layer(frame.lineScaled, n, float(NAN));
-  }
+  std::shared_ptr<const WalkRegion> region;
+  EntryScene::Coverage coverage;
+  // The layers (colour, about half the bytes, apart from the rest) and the walked part with
+  // its coverage, side by side.
+  tbb::parallel_invoke(
+      [&] {
+        // Every pixel starts as writePixel() leaves a ray that enters nothing, so that the
+        // rays the coverage cull rules out need not write at all.
+        layer(frame.color, n, overBackground(glm::vec4(0.0f), bg));
+      },
+      [&] {
+        layer(frame.depth, n, float(INFINITY));
+        layer(frame.normal, n, glm::vec3(0.0f));
+        layer(frame.isoId, n, int32_t(-1));
+        if (lines) {
+          layer(frame.lineMask, n, uint8_t(0));
+          layer(frame.lineStrength, n, float(NAN));
+          layer(frame.lineScaled, n, float(NAN));
+        }
+      },
+      [&] {
+        region = walkRegion(s);
+        // The pixels whose rays can enter what the frame walks; the others skip Embree's query.
+        if (s.coverageCull) coverage = entryOf(region.get()).coverage(camera, kCoverageShift);
+      });
   const View view = makeView(camera);
-  const std::shared_ptr<const WalkRegion> region = walkRegion(s);
-  // The pixels whose rays can enter what the frame walks; the others skip Embree's query.
-  const EntryScene::Coverage coverage =
-      s.coverageCull ? entryOf(region.get()).coverage(camera, kCoverageShift) : EntryScene::Coverage{};
   const int tile = std::max(1, s.tileSize);
   const int tilesX = (W + tile - 1) / tile, tilesY = (H + tile - 1) / tile;
   std::vector<RenderStats> tileStats(size_t(tilesX) * tilesY);
