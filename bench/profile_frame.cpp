@@ -1,9 +1,11 @@
-// photic_profile_frame scene.json [WxH] [frames]: renders a scene's frame(s) on one thread and
-// prints the counts and times, for valgrind --tool=callgrind (the photic binary itself cannot
-// run under valgrind here: OpenImageIO pulls in libhwy, whose start-up uses rdtscp, which
-// valgrind 3.19 does not decode; this program links no image output).
+// photic_profile_frame scene.json [WxH] [frames] [threads]: renders a scene's frame(s) on one
+// thread (or on as many as given, for ThreadSanitizer builds) and prints the counts and
+// times, for valgrind --tool=callgrind (the photic binary itself cannot run under valgrind
+// here: OpenImageIO pulls in libhwy, whose start-up uses rdtscp, which valgrind 3.19 does not
+// decode; this program links no image output).
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <string>
 
@@ -13,14 +15,15 @@
 int main(int argc, char** argv) {
   using namespace photic;
   if (argc < 2) {
-    std::fprintf(stderr, "usage: photic_profile_frame scene.json [WxH] [frames]\n");
+    std::fprintf(stderr, "usage: photic_profile_frame scene.json [WxH] [frames] [threads]\n");
     return 2;
   }
   try {
     std::vector<std::string> overrides;
     if (argc > 2) cli::appendSizeOverrides(argv[2], overrides);
     const int frames = argc > 3 ? std::stoi(argv[3]) : 1;
-    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    const int threads = argc > 4 ? std::stoi(argv[4]) : 1;
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(std::max(1, threads)));
     SceneDesc scene = parseSceneFile(argv[1], overrides);
     auto prepared = cli::prepareScene(scene);
     const Camera camera = cli::sceneCamera(scene, prepared->mesh);

@@ -19,8 +19,10 @@
 // The walk is compiled for the x86-64 baseline and for x86-64-v3 (AVX2) and -v4 (AVX-512),
 // and the loader picks the one the CPU runs (an ifunc): the same binary everywhere, 4-5 %
 // fewer CPU-seconds on torus64 where AVX is there (docs/performance.md). The file is built
-// with -ffp-contract=off, so no clone uses FMA and all give the same bits.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__)
+// with -ffp-contract=off, so no clone uses FMA and all give the same bits. Not under
+// ThreadSanitizer: the instrumented ifunc resolver runs while the loader relocates, before
+// the sanitizer's runtime is up, and crashes there.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__) && !defined(__SANITIZE_THREAD__)
 #define PHOTIC_WALK_CLONES __attribute__((target_clones("default", "arch=x86-64-v3", "arch=x86-64-v4")))
 #else
 #define PHOTIC_WALK_CLONES
