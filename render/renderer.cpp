@@ -331,11 +331,12 @@ template <bool kIso>
 
 template <bool kIso>
 [[gnu::always_inline]] inline bool Renderer::beginWalk(const Ray& ray, float tStart, const EntryScene& entry, Walk& w,
-                                                       float farthestEntry, RenderStats& stats) const {
-  // A ray that misses the mesh's bounds misses its boundary, and one whose pixel no entry
-  // face reaches (EntryScene::Coverage) too: no Embree query (on the small meshes most of the
-  // image's rays miss, and a slab test costs a tenth of a query).
-  if (farthestEntry == -INFINITY || !hitsBounds(ray)) return false;
+                                                       RenderStats& stats) const {
+  // A ray that misses the mesh's bounds misses its boundary: no Embree query (on the small
+  // meshes most of the image's rays miss, and a slab test costs a tenth of a query). The rays
+  // whose pixel no entry face reaches (EntryScene::Coverage) render() and tracePackets() do
+  // not even make.
+  if (!hitsBounds(ray)) return false;
   EntryHit hit;
   ++stats.entryQueries;
   if (!entry.next(ray.origin, ray.direction, 0.0f, kBoundary, hit)) return false;
@@ -514,7 +515,7 @@ PHOTIC_WALK_CLONES void Renderer::traceRay(const Ray& ray, float tStart, const R
   const EntryScene& entry = entryOf(region);
   Walk w;
   w.acc = out.acc;
-  if (!beginWalk<kIso>(ray, tStart, entry, w, out.farthestEntry, stats)) return;
+  if (!beginWalk<kIso>(ray, tStart, entry, w, stats)) return;
   while (walkStep<kVolume, kIso, kLog, kChords>(w, s, view, region, entry, out, stats, log)) {
   }
   out.acc = w.acc;
@@ -852,8 +853,7 @@ void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const
       outs[i].farthestEntry = farthest;
       const Ray ray = camera.ray(x + 0.5, y + 0.5);
       const float back = startDistance(ray);
-      if (beginWalk<kIso>(Ray{ray.origin - back * ray.direction, ray.direction}, back, entry, walks[i],
-                          outs[i].farthestEntry, stats)) {
+      if (beginWalk<kIso>(Ray{ray.origin - back * ray.direction, ray.direction}, back, entry, walks[i], stats)) {
         pixel[i] = p;
         toLane(i);
         return true;

@@ -198,8 +198,7 @@ class Renderer {
   // hands a lane to walkStep() for the steps its vector code does not take.
   struct Walk;
   template <bool kIso>
-  bool beginWalk(const Ray& ray, float tStart, const EntryScene& entry, Walk& w, float farthestEntry,
-                 RenderStats& stats) const;
+  bool beginWalk(const Ray& ray, float tStart, const EntryScene& entry, Walk& w, RenderStats& stats) const;
   template <bool kIso>
   void enterFace(Walk& w) const;
   template <bool kVolume, bool kIso, bool kLog, bool kChords>
