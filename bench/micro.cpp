@@ -8,6 +8,8 @@
 //                        frame where the walk ran it, tile by tile (16x16, as the renderer's
 //                        tiles) in pixel order, as the one-ray walk tests them, with a PelHint
 //                        per tile. Reported per test.
+//                        PHOTIC_MICRO_DUMP=FILE writes every test's result to FILE.<scene>
+//                        first, to compare two builds test by test.
 //   PelLocate/<scene>    point location (PelDetector::locate) one at a time, from each hit's
 //                        tet to four points 4 insphere radii away along +-x and +-y: a
 //                        stencil's walks without a hint, not interleaved.
@@ -106,6 +108,21 @@ void PelLineTest(benchmark::State& state, const std::string& name) {
   const PelDetector& pel = L.prepared->renderer->pelDetector();
   PelStats stats;
   uint64_t lines = 0;
+  // PHOTIC_MICRO_DUMP=FILE: every test's result (valid, line, strength, scaled) written once,
+  // as text, so that two builds can be compared test by test.
+  if (const char* dump = std::getenv("PHOTIC_MICRO_DUMP")) {
+    std::FILE* f = std::fopen((std::string(dump) + "." + name).c_str(), "w");
+    if (!f) throw Error(std::string(dump) + ": cannot write");
+    for (size_t tile = 0; tile + 1 < L.tileStart.size(); ++tile) {
+      PelHint hint;
+      PelStats none;
+      for (size_t i = L.tileStart[tile]; i < L.tileStart[tile + 1]; ++i) {
+        const PelResult r = pel.evaluate(L.x[i], L.tet[i], L.eye, L.pixelSize[i], L.spec, none, &hint);
+        std::fprintf(f, "%zu %d %d %a %a\n", i, int(r.valid), int(r.line), r.strength, r.scaled);
+      }
+    }
+    std::fclose(f);
+  }
   for (auto _ : state) {
     for (size_t tile = 0; tile + 1 < L.tileStart.size(); ++tile) {
       PelHint hint;

@@ -33,6 +33,70 @@ float illumination(const glm::vec3& p, const glm::vec3& g, const glm::vec3& ligh
   return std::abs(glm::dot(g, dl)) / (gl * ll);
 }
 
+// illumination() at four points at once, 0 where inside[k] is false: with SSE the same
+// operations in the same order, so the same values bit for bit.
+void illumination4(const glm::vec3 p[4], const glm::vec3 g[4], const bool inside[4], const glm::vec3& light,
+                   float I[4]) {
+#if PHOTIC_PEL_SSE
+  const __m128 gx = _mm_setr_ps(g[0].x, g[1].x, g[2].x, g[3].x), gy = _mm_setr_ps(g[0].y, g[1].y, g[2].y, g[3].y),
+               gz = _mm_setr_ps(g[0].z, g[1].z, g[2].z, g[3].z);
+  const __m128 dx = _mm_sub_ps(_mm_set1_ps(light.x), _mm_setr_ps(p[0].x, p[1].x, p[2].x, p[3].x)),
+               dy = _mm_sub_ps(_mm_set1_ps(light.y), _mm_setr_ps(p[0].y, p[1].y, p[2].y, p[3].y)),
+               dz = _mm_sub_ps(_mm_set1_ps(light.z), _mm_setr_ps(p[0].z, p[1].z, p[2].z, p[3].z));
+  const auto dot = [](__m128 ax, __m128 ay, __m128 az, __m128 bx, __m128 by, __m128 bz) {
+    return _mm_add_ps(_mm_add_ps(_mm_mul_ps(ax, bx), _mm_mul_ps(ay, by)), _mm_mul_ps(az, bz));
+  };
+  const __m128 gl = _mm_sqrt_ps(dot(gx, gy, gz, gx, gy, gz)), ll = _mm_sqrt_ps(dot(dx, dy, dz, dx, dy, dz));
+  const __m128 absMask = _mm_castsi128_ps(_mm_set1_epi32(0x7FFFFFFF));
+  const __m128 value = _mm_div_ps(_mm_and_ps(dot(gx, gy, gz, dx, dy, dz), absMask), _mm_mul_ps(gl, ll));
+  const __m128 zero = _mm_setzero_ps();
+  const __m128 in = _mm_castsi128_ps(_mm_setr_epi32(-int(inside[0]), -int(inside[1]), -int(inside[2]), -int(inside[3])));
+  const __m128 keep = _mm_and_ps(in, _mm_and_ps(_mm_cmpgt_ps(gl, zero), _mm_cmpgt_ps(ll, zero)));
+  _mm_storeu_ps(I, _mm_and_ps(keep, value));
+#else
+  for (int k = 0; k < 4; ++k) I[k] = inside[k] ? illumination(p[k], g[k], light) : 0.0f;
+#endif
+}
+
+// The first of the hint's used slots whose centre lies nearest p (the squared distance as
+// glm::dot computes it, strictly least), or -1 where none is finite. With SSE, four slots at a
+// time and no branch per slot: the same slot.
+int nearestSlot(const PelHint& h, const glm::vec3& p) {
+#if PHOTIC_PEL_SSE
+  static_assert(PelHint::kSlots % 4 == 0);
+  const __m128 inf = _mm_set1_ps(INFINITY);
+  __m128 d2[PelHint::kSlots / 4];
+  __m128 least = inf;
+  for (int g = 0; g < PelHint::kSlots / 4; ++g) {
+    const __m128 x = _mm_sub_ps(_mm_loadu_ps(h.cx + 4 * g), _mm_set1_ps(p.x)),
+                 y = _mm_sub_ps(_mm_loadu_ps(h.cy + 4 * g), _mm_set1_ps(p.y)),
+                 z = _mm_sub_ps(_mm_loadu_ps(h.cz + 4 * g), _mm_set1_ps(p.z));
+    const __m128 d = _mm_add_ps(_mm_add_ps(_mm_mul_ps(x, x), _mm_mul_ps(y, y)), _mm_mul_ps(z, z));
+    const __m128i lane = _mm_setr_epi32(4 * g, 4 * g + 1, 4 * g + 2, 4 * g + 3);
+    const __m128 used = _mm_castsi128_ps(_mm_cmpgt_epi32(_mm_set1_epi32(h.used), lane));
+    // Unused slots and distances that are not less than infinity (inf, NaN) count as inf.
+    const __m128 keep = _mm_and_ps(used, _mm_cmplt_ps(d, inf));
+    d2[g] = _mm_or_ps(_mm_and_ps(keep, d), _mm_andnot_ps(keep, inf));
+    least = _mm_min_ps(least, d2[g]);
+  }
+  least = _mm_min_ps(least, _mm_shuffle_ps(least, least, _MM_SHUFFLE(2, 3, 0, 1)));
+  least = _mm_min_ps(least, _mm_shuffle_ps(least, least, _MM_SHUFFLE(1, 0, 3, 2)));
+  if (!(_mm_cvtss_f32(least) < INFINITY)) return -1;
+  unsigned equal = 0;
+  for (int g = 0; g < PelHint::kSlots / 4; ++g) equal |= unsigned(_mm_movemask_ps(_mm_cmpeq_ps(d2[g], least))) << (4 * g);
+  return __builtin_ctz(equal);
+#else
+  int slot = -1;
+  float best = INFINITY;
+  for (int i = 0; i < h.used; ++i) {
+    const glm::vec3 gap = glm::vec3(h.cx[i], h.cy[i], h.cz[i]) - p;
+    const float d2 = glm::dot(gap, gap);
+    if (d2 < best) best = d2, slot = i;
+  }
+  return slot;
+#endif
+}
+
 }  // namespace
 
 // A hint's sample starts a walk where it lies within this many spacings of the new sample.
@@ -48,10 +112,12 @@ struct PelDetector::Stencil {
   bool inside[4] = {false, false, false, false};
   uint32_t tet[4] = {kBoundary, kBoundary, kBoundary, kBoundary};
   uint32_t start[4] = {kBoundary, kBoundary, kBoundary, kBoundary};  // where the walks begin
-  glm::vec3 p[4], grad[4];
+  glm::vec3 p[4], grad[4]{};  // grad: 0 until located (illumination4 reads all four)
 };
 
-PelDetector::PelDetector(const TetMesh& mesh, const FieldGradients& gradients) : mesh_(mesh) {
+PelDetector::PelDetector(const TetMesh& mesh, const FieldGradients& gradients, const glm::uvec4* cells,
+                         const glm::vec4* vertices)
+    : mesh_(mesh), cells_(cells), vertices_(vertices) {
   std::vector<float> radius(mesh.vertexCount(), 0.0f);
   std::vector<uint32_t> n(mesh.vertexCount(), 0);
   for (size_t t = 0; t < mesh.tetCount(); ++t)
@@ -65,33 +131,20 @@ PelDetector::PelDetector(const TetMesh& mesh, const FieldGradients& gradients) :
 }
 
 // What a location step reads, as plain pointers held in locals for a walk (so that the
-// compiler keeps them in registers across the walk's stores). Vertex ids and neighbour codes
-// come from the walk records when given (the mesh may have released its own,
-// TetMesh::releaseTopology), else from the mesh.
+// compiler keeps them in registers across the walk's stores).
 struct PelDetector::Records {
   const glm::uvec4* cells;
-  const glm::uvec4* tets;
-  const uint32_t* neighbors;
   const float* barycentric;
-  const glm::vec3* positions;
   const glm::vec4* vertices;
   const float* insphere;
   const glm::vec4* vertexData;
-  glm::uvec4 vertexIds(uint32_t t) const { return cells ? cells[2 * size_t(t)] : tets[t]; }
-  uint32_t neighbor(uint32_t t, int f) const {
-    return cells ? cells[2 * size_t(t) + 1][f] : neighbors[faceCode(t, uint32_t(f))];
-  }
+  const glm::uvec4& vertexIds(uint32_t t) const { return cells[2 * size_t(t)]; }
+  // One indexed load (glm's operator[] is a switch over the components).
+  uint32_t neighbor(uint32_t t, int f) const { return (&cells[2 * size_t(t) + 1].x)[f]; }
 };
 
 PelDetector::Records PelDetector::records() const {
-  return Records{cells_,
-                 mesh_.tets.data(),
-                 mesh_.neighbors.data(),
-                 &mesh_.barycentric.data()[0][0][0],
-                 mesh_.positions.data(),
-                 vertices_,
-                 mesh_.insphere.data(),
-                 vertexData_.data()};
+  return Records{cells_, &mesh_.barycentric.data()[0][0][0], vertices_, mesh_.insphere.data(), vertexData_.data()};
 }
 
 // One step of a point-location walk. The barycentric coordinates are (1 - l.x - l.y - l.z,
@@ -102,12 +155,10 @@ PelDetector::Records PelDetector::records() const {
 [[gnu::always_inline]] inline PelDetector::Step PelDetector::step(const Records& r, const glm::vec3& p,
                                                                   uint32_t& t, uint32_t& previous,
                                                                   glm::vec4& blend) {
-  const glm::uvec4 q = r.vertexIds(t);
+  const glm::uvec4& q = r.vertexIds(t);
   const float* const B = r.barycentric + 9 * size_t(t);
 #if PHOTIC_PEL_SSE
-  const glm::vec3& v0 = r.positions[q[0]];
-  const __m128 origin = r.vertices ? _mm_loadu_ps(&r.vertices[q[0]].x) : _mm_setr_ps(v0.x, v0.y, v0.z, 0.0f);
-  const __m128 d = _mm_sub_ps(_mm_setr_ps(p.x, p.y, p.z, 0.0f), origin);
+  const __m128 d = _mm_sub_ps(_mm_setr_ps(p.x, p.y, p.z, 0.0f), _mm_loadu_ps(&r.vertices[q.x].x));
   // The columns of B: floats 0-2, 3-5 and 6-8 (the last loaded from 5 on, within the matrix).
   const __m128 c0 = _mm_loadu_ps(B), c1 = _mm_loadu_ps(B + 3);
   const __m128 c2 = _mm_shuffle_ps(_mm_loadu_ps(B + 5), _mm_loadu_ps(B + 5), _MM_SHUFFLE(3, 3, 2, 1));
@@ -116,13 +167,16 @@ PelDetector::Records PelDetector::records() const {
       _mm_mul_ps(c2, _mm_shuffle_ps(d, d, 0xAA)));
   const float lx = _mm_cvtss_f32(l), ly = _mm_cvtss_f32(_mm_shuffle_ps(l, l, 0x55)),
               lz = _mm_cvtss_f32(_mm_shuffle_ps(l, l, 0xAA));
+  // lx, ly and lz all 0 (a NaN is not): one mask instead of three compares.
+  const bool zeroFrame = (_mm_movemask_ps(_mm_cmpneq_ps(l, _mm_setzero_ps())) & 7) == 0;
 #else
   const glm::mat3& m = *reinterpret_cast<const glm::mat3*>(B);
-  const glm::vec3 l3 = m * (p - r.positions[q[0]]);
+  const glm::vec3 l3 = m * (p - glm::vec3(r.vertices[q.x]));
   const float lx = l3.x, ly = l3.y, lz = l3.z;
+  const bool zeroFrame = !(lx != 0.0f || ly != 0.0f || lz != 0.0f);
 #endif
   // A zero-volume tet has B = 0, so l = 0: only then is its radius read (one array less).
-  if (!(lx != 0.0f || ly != 0.0f || lz != 0.0f || r.insphere[t] > 0.0f)) {
+  if (zeroFrame && !(r.insphere[t] > 0.0f)) {
     // No barycentric frame: pass through by the first face that does not lead back (its
     // neighbours are where the point can be).
     for (int f = 0; f < 4; ++f) {
@@ -150,10 +204,10 @@ PelDetector::Records PelDetector::records() const {
     const __m128 lambda = _mm_max_ps(
         _mm_setzero_ps(), _mm_move_ss(_mm_shuffle_ps(l, l, _MM_SHUFFLE(2, 1, 0, 0)), _mm_set_ss(l0)));
     __m128 b = _mm_setzero_ps();
-    b = _mm_add_ps(b, _mm_mul_ps(_mm_shuffle_ps(lambda, lambda, 0x00), _mm_loadu_ps(&r.vertexData[q[0]].x)));
-    b = _mm_add_ps(b, _mm_mul_ps(_mm_shuffle_ps(lambda, lambda, 0x55), _mm_loadu_ps(&r.vertexData[q[1]].x)));
-    b = _mm_add_ps(b, _mm_mul_ps(_mm_shuffle_ps(lambda, lambda, 0xAA), _mm_loadu_ps(&r.vertexData[q[2]].x)));
-    b = _mm_add_ps(b, _mm_mul_ps(_mm_shuffle_ps(lambda, lambda, 0xFF), _mm_loadu_ps(&r.vertexData[q[3]].x)));
+    b = _mm_add_ps(b, _mm_mul_ps(_mm_shuffle_ps(lambda, lambda, 0x00), _mm_loadu_ps(&r.vertexData[q.x].x)));
+    b = _mm_add_ps(b, _mm_mul_ps(_mm_shuffle_ps(lambda, lambda, 0x55), _mm_loadu_ps(&r.vertexData[q.y].x)));
+    b = _mm_add_ps(b, _mm_mul_ps(_mm_shuffle_ps(lambda, lambda, 0xAA), _mm_loadu_ps(&r.vertexData[q.z].x)));
+    b = _mm_add_ps(b, _mm_mul_ps(_mm_shuffle_ps(lambda, lambda, 0xFF), _mm_loadu_ps(&r.vertexData[q.w].x)));
     _mm_storeu_ps(&blend.x, b);
 #else
     const float lambda[4] = {l0, lx, ly, lz};
@@ -207,23 +261,28 @@ void PelDetector::locateSamples(Stencil& st, unsigned mask, PelStats& stats) con
       ++stats.locates;
     }
   }
-  while (active) {
-#pragma GCC unroll 4
-    for (int k = 0; k < 4; ++k) {
-      if (!(active & (1u << k))) continue;
-      ++taken;
-      glm::vec4 blend;
-      const Step how = step(r, st.p[k], t[k], previous[k], blend);
-      if (how == Step::Moved && ++steps[k] < kPelMaxLocateSteps) continue;
-      if (how == Step::Found) {
-        st.tet[k] = t[k];
-        st.grad[k] = glm::vec3(blend);
-      } else {
-        ++stats.outside;
-      }
-      st.inside[k] = how == Step::Found;
-      active &= ~(1u << k);
+  // One step of walk k, if it is still going; written out four times below so that each
+  // walk's state stays in registers.
+  const auto advance = [&](int k) __attribute__((always_inline)) {
+    if (!(active & (1u << k))) return;
+    ++taken;
+    glm::vec4 blend;
+    const Step how = step(r, st.p[k], t[k], previous[k], blend);
+    if (how == Step::Moved && ++steps[k] < kPelMaxLocateSteps) return;
+    if (how == Step::Found) {
+      st.tet[k] = t[k];
+      st.grad[k] = glm::vec3(blend);
+    } else {
+      ++stats.outside;
     }
+    st.inside[k] = how == Step::Found;
+    active &= ~(1u << k);
+  };
+  while (active) {
+    advance(0);
+    advance(1);
+    advance(2);
+    advance(3);
   }
   stats.locateSteps += taken;
 }
@@ -255,15 +314,7 @@ void PelDetector::placeStencil(const Sample& c, const PelSpec& spec, Stencil& st
   st.delta = spec.alpha * r;
   const glm::vec3 dirs[4] = {st.u, -st.u, st.v, -st.v};
   // The hint's stencil with the nearest centre, and its points within kHintReach spacings.
-  int slot = -1;
-  if (!near && hint) {
-    float best = INFINITY;
-    for (int i = 0; i < hint->used; ++i) {
-      const glm::vec3 gap = hint->centre[i] - c.p;
-      const float d2 = glm::dot(gap, gap);
-      if (d2 < best) best = d2, slot = i;
-    }
-  }
+  const int slot = !near && hint ? nearestSlot(*hint, c.p) : -1;
   const float hintRadius2 = kHintReach * kHintReach * st.delta * st.delta;
   for (int k = 0; k < 4; ++k) {
     st.p[k] = c.p + st.delta * dirs[k];
@@ -283,7 +334,9 @@ void PelDetector::buildStencil(const Sample& c, Stencil& st, const PelSpec& spec
     const int i = hint->next;
     hint->next = (i + 1) % PelHint::kSlots;
     hint->used = std::max(hint->used, i + 1);
-    hint->centre[i] = c.p;
+    hint->cx[i] = c.p.x;
+    hint->cy[i] = c.p.y;
+    hint->cz[i] = c.p.z;
     for (int k = 0; k < 4; ++k) {
       hint->p[i][k] = st.p[k];
       hint->tet[i][k] = st.tet[k];
@@ -300,14 +353,13 @@ float PelDetector::pairDerivative(const Stencil& st, const float I[4], float I0,
   return 0.0f;
 }
 
-glm::vec3 PelDetector::illuminationGradient(const Sample& c, const Stencil& st, const glm::vec3& light,
-                                            bool& ok, float* curvature) const {
+glm::vec3 PelDetector::illuminationGradient(const Stencil& st, const glm::vec3& light, float I0, bool& ok,
+                                            float* curvature) {
   ok = false;
   if (curvature) *curvature = 0.0f;
   if (!(st.delta > 0.0f)) return glm::vec3(0.0f);
   float I[4];
-  for (int k = 0; k < 4; ++k) I[k] = st.inside[k] ? illumination(st.p[k], st.grad[k], light) : 0.0f;
-  const float I0 = illumination(c.p, c.grad, light);
+  illumination4(st.p, st.grad, st.inside, light, I);
   ok = st.inside[0] || st.inside[1] || st.inside[2] || st.inside[3];
   const float du = pairDerivative(st, I, I0, 0, 1), dv = pairDerivative(st, I, I0, 2, 3);
   if (curvature && st.inside[0] && st.inside[1] && st.inside[2] && st.inside[3]) {
@@ -340,7 +392,7 @@ PelResult PelDetector::evaluate(const glm::vec3& x, uint32_t tet, const glm::vec
     const glm::vec3 light = li == 0 ? eye : spec.lights[li - 1];
     bool ok = false;
     float curvature = 0.0f;
-    const glm::vec3 g1 = illuminationGradient(c, st, light, ok, &curvature);
+    const glm::vec3 g1 = illuminationGradient(st, light, illumination(c.p, c.grad, light), ok, &curvature);
     const float v1 = glm::length(g1);
     if (!ok || !(v1 > 0.0f)) continue;
     const glm::vec3 w = g1 / v1;
@@ -362,6 +414,7 @@ PelResult PelDetector::evaluate(const glm::vec3& x, uint32_t tet, const glm::vec
         Stencil sst;
         placeStencil(side, spec, sst, near, nullptr);
         unsigned rest = 0xFu;
+        const float I0 = illumination(side.p, side.grad, light);
         if (stopEarly && sst.delta > 0.0f) {
           // The pair of samples along the basis vector nearer to w first: |grad I| at the
           // side is at least that pair's |dI|, which often rules the hit out already, and the
@@ -371,10 +424,8 @@ PelResult PelDetector::evaluate(const glm::vec3& x, uint32_t tet, const glm::vec
           locateSamples(sst, 3u << a, stats);
           rest &= ~(3u << a);
           if (sst.inside[a] || sst.inside[a + 1]) {
-            float I[4] = {0.0f, 0.0f, 0.0f, 0.0f};
-            for (int k = a; k < a + 2; ++k)
-              if (sst.inside[k]) I[k] = illumination(sst.p[k], sst.grad[k], light);
-            const float I0 = illumination(side.p, side.grad, light);
+            float I[4];  // the other pair's are 0 (not located yet)
+            illumination4(sst.p, sst.grad, sst.inside, light, I);
             const float bound = std::abs(pairDerivative(sst, I, I0, a, a + 1)) * (1.0f - kPairMargin);
             if ((v1 - std::max(vmax, bound)) * measureScale <= spec.epsilon) {
               vmax = std::max(vmax, bound);
@@ -384,7 +435,7 @@ PelResult PelDetector::evaluate(const glm::vec3& x, uint32_t tet, const glm::vec
         }
         locateSamples(sst, rest, stats);
         bool sideOk = false;
-        const glm::vec3 g = illuminationGradient(side, sst, light, sideOk);
+        const glm::vec3 g = illuminationGradient(sst, light, I0, sideOk);
         if (!sideOk) continue;
         vmax = std::max(vmax, glm::length(g));
         if (stopEarly && (v1 - vmax) * measureScale <= spec.epsilon) break;

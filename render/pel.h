@@ -80,24 +80,20 @@ struct PelResult {
 struct PelHint {
   static constexpr int kSlots = 8;
   int used = 0, next = 0;
-  glm::vec3 centre[kSlots];
+  float cx[kSlots] = {}, cy[kSlots] = {}, cz[kSlots] = {};  // the centres, coordinate by coordinate
   glm::vec3 p[kSlots][4];
   uint32_t tet[kSlots][4];
 };
 
 class PelDetector {
  public:
-  // Keeps references; needs mesh.barycentric and mesh.insphere (TetMesh::computeGeometry).
-  PelDetector(const TetMesh& mesh, const FieldGradients& gradients);
-
-  // Optional: the walk's per-tet records, 2 uvec4 per tet (the 4 vertex ids, then the 4
-  // neighbour codes as in TetMesh::neighbors), so that a location step reads one cache line
-  // instead of two, and its vertex records (position, then anything), so that a position is
-  // one 16-byte load. Must outlive the detector.
-  void useCells(const glm::uvec4* cells, const glm::vec4* vertices = nullptr) {
-    cells_ = cells;
-    vertices_ = vertices;
-  }
+  // Keeps references and pointers; needs mesh.barycentric and mesh.insphere
+  // (TetMesh::computeGeometry). cells: the walk's per-tet records, 2 uvec4 per tet (the 4
+  // vertex ids, then the 4 neighbour codes as in TetMesh::neighbors), so that a location step
+  // reads one cache line for both; vertices: its vertex records (position, then anything),
+  // so that a position is one 16-byte load. Both must outlive the detector.
+  PelDetector(const TetMesh& mesh, const FieldGradients& gradients, const glm::uvec4* cells,
+              const glm::vec4* vertices);
 
   // x: the hit (unit cube), in tet; eye: the PEL light at the viewer; pixelSize: d_p at x.
   // hint (optional): the tile's last evaluations (PelHint), updated.
@@ -138,15 +134,16 @@ class PelDetector {
   // dI along the stencil's pair (plus, minus) of samples, over the spacing: central where both
   // are inside, one-sided where one is, 0 where neither. I0 = I at the centre.
   static float pairDerivative(const Stencil& st, const float I[4], float I0, int plus, int minus);
-  // grad I at the centre from its stencil (central differences). With curvature set, also
-  // d2I/dw2 along w = grad I / |grad I| from the same samples (the uu and vv differences; no
-  // uv term, so an estimate), 0 unless all four samples are inside.
-  glm::vec3 illuminationGradient(const Sample& center, const Stencil& st, const glm::vec3& light, bool& ok,
-                                 float* curvature = nullptr) const;
+  // grad I at the stencil's centre from its samples (central differences), I0 = I at the
+  // centre. With curvature set, also d2I/dw2 along w = grad I / |grad I| from the same
+  // samples (the uu and vv differences; no uv term, so an estimate), 0 unless all four samples
+  // are inside.
+  static glm::vec3 illuminationGradient(const Stencil& st, const glm::vec3& light, float I0, bool& ok,
+                                        float* curvature = nullptr);
 
   const TetMesh& mesh_;
-  const glm::uvec4* cells_ = nullptr;
-  const glm::vec4* vertices_ = nullptr;
+  const glm::uvec4* cells_;
+  const glm::vec4* vertices_;
   // Per vertex, what a located sample blends: the Green-Gauss gradient (xyz) and the mean
   // insphere radius of the incident tets (w), in one load.
   std::vector<glm::vec4> vertexData_;

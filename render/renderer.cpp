@@ -181,25 +181,34 @@ inline void composite(glm::vec4& acc, const glm::vec4& c) { acc += (1.0f - acc.a
 
 }  // namespace
 
+// Position and value side by side: one cache line per vertex the walk visits.
+std::vector<glm::vec4> Renderer::walkVertices(const TetMesh& mesh, const std::vector<float>& scalar) {
+  std::vector<glm::vec4> v(mesh.vertexCount());
+  for (size_t i = 0; i < v.size(); ++i) v[i] = glm::vec4(mesh.positions[i], scalar[i]);
+  return v;
+}
+
+std::vector<Renderer::WalkCell> Renderer::walkCells(const TetMesh& mesh) {
+  if (mesh.tets.size() != mesh.tetCount())
+    throw Error("the renderer needs the mesh's tets and neighbours (this mesh has released them)");
+  static_assert(sizeof(WalkCell) == kCellWords * sizeof(glm::uvec4));
+  std::vector<WalkCell> cells(mesh.tetCount());
+  for (size_t t = 0; t < cells.size(); ++t)
+    cells[t] = WalkCell{mesh.tets[t], glm::uvec4(mesh.neighbors[4 * t], mesh.neighbors[4 * t + 1],
+                                                 mesh.neighbors[4 * t + 2], mesh.neighbors[4 * t + 3])};
+  return cells;
+}
+
 Renderer::Renderer(const TetMesh& mesh, const FieldGradients& gradients, int field, const PreIntegrator& preintegrator)
     : mesh_(mesh),
       gradients_(gradients),
       scalar_(mesh.fields.at(static_cast<size_t>(field)).values),
+      vertices_(walkVertices(mesh, scalar_)),
+      cells_(walkCells(mesh)),
       pre_(preintegrator),
       entry_(mesh),
-      pel_(mesh, gradients) {
-  if (mesh.tets.size() != mesh.tetCount())
-    throw Error("the renderer needs the mesh's tets and neighbours (this mesh has released them)");
-  // Position and value side by side: one cache line per vertex the walk visits.
-  vertices_.resize(mesh.vertexCount());
-  for (size_t v = 0; v < vertices_.size(); ++v) vertices_[v] = glm::vec4(mesh.positions[v], scalar_[v]);
-  cells_.resize(mesh.tetCount());
-  for (size_t t = 0; t < cells_.size(); ++t)
-    cells_[t] = WalkCell{mesh.tets[t], glm::uvec4(mesh.neighbors[4 * t], mesh.neighbors[4 * t + 1],
-                                                  mesh.neighbors[4 * t + 2], mesh.neighbors[4 * t + 3])};
-  // The PEL test's point-location walks read the same records.
-  static_assert(sizeof(WalkCell) == kCellWords * sizeof(glm::uvec4));
-  pel_.useCells(cellWords(), vertices_.data());
+      // The PEL test's point-location walks read the same records.
+      pel_(mesh, gradients, cellWords(), vertices_.data()) {
   boundsLo_ = glm::vec3(INFINITY);
   boundsHi_ = glm::vec3(-INFINITY);
   for (const glm::vec3& p : mesh.positions) {

@@ -233,6 +233,9 @@ class Renderer {
   // The records as uvec4 words, two per tet (vertex ids, then neighbour codes), for the readers
   // outside the walk: the line test's point location and the walk region's Embree scene.
   static constexpr size_t kCellWords = 2;
+  static std::vector<glm::vec4> walkVertices(const TetMesh& mesh, const std::vector<float>& scalar);
+  // Throws where the mesh has released its topology.
+  static std::vector<WalkCell> walkCells(const TetMesh& mesh);
   const glm::uvec4* cellWords() const { return reinterpret_cast<const glm::uvec4*>(cells_.data()); }
 
   const TetMesh& mesh_;

@@ -316,7 +316,9 @@ TEST(Pel, LinesStyleIsLinesOnThePaper) {
 TEST(Pel, LocateFindsTheContainingTetAndSaysWhenOutside) {
   const std::string scene = gridScene("sphere", 9, kBumpyCamera, "");
   Prepared p(scene);
-  PelDetector pel(p.mesh, p.gradients);
+  PreIntegrator pre(makeTransferFunction(TransferFunctionDesc{}, -1.0f, 1.0f), 16);
+  const Renderer renderer(p.mesh, p.gradients, p.mesh.fieldIndex(""), pre);
+  const PelDetector& pel = renderer.pelDetector();
   PelStats stats;
   glm::vec3 grad;
   // From tet 0 to the centre of every tet: found, and the blended gradient there is that of
@@ -336,38 +338,57 @@ TEST(Pel, LocateFindsTheContainingTetAndSaysWhenOutside) {
   EXPECT_GT(stats.outside, 0u);
 }
 
-TEST(Pel, LocationFromTheWalkRecordsIsTheMeshes) {
-  // The renderer's detector reads the walk's records (vertex ids with neighbour codes, and
-  // positions with values); a detector of its own reads the mesh's arrays. Both walk the same
-  // cells to the same tets and blend the same gradients, bit for bit.
-  const std::string scene = gridScene("bumpy_sphere", 12, kBumpyCamera, "");
+// Barycentric coordinates of x in tet t, in double.
+glm::dvec4 barycentricOf(const TetMesh& mesh, uint32_t t, const glm::vec3& x) {
+  const glm::uvec4 q = mesh.tets[t];
+  const glm::dvec3 v0(mesh.positions[q[0]]);
+  const glm::dmat3 m(glm::dvec3(mesh.positions[q[1]]) - v0, glm::dvec3(mesh.positions[q[2]]) - v0,
+                     glm::dvec3(mesh.positions[q[3]]) - v0);
+  const glm::dvec3 l = glm::inverse(m) * (glm::dvec3(x) - v0);
+  return glm::dvec4(1.0 - l.x - l.y - l.z, l.x, l.y, l.z);
+}
+
+TEST(Pel, LocateEndsInATetThatHoldsThePoint) {
+  // Points inside a tet, next to one of its faces, and off its vertex 0 (in a neighbour, or
+  // outside the mesh), located from that tet: a tet found holds the point (to float rounding)
+  // and the gradient is the blend of its vertex gradients there; outside only where no tet
+  // holds the point.
+  const std::string scene = gridScene("bumpy_sphere", 8, kBumpyCamera, "");
   Prepared p(scene);
-  PelDetector own(p.mesh, p.gradients);
-  const int field = p.mesh.fieldIndex("");
   PreIntegrator pre(makeTransferFunction(TransferFunctionDesc{}, -1.0f, 1.0f), 16);
-  Renderer renderer(p.mesh, p.gradients, field, pre);
-  const PelDetector& walk = renderer.pelDetector();
-  PelStats a, b;
-  uint64_t found = 0;
+  const Renderer renderer(p.mesh, p.gradients, p.mesh.fieldIndex(""), pre);
+  const PelDetector& pel = renderer.pelDetector();
+  PelStats stats;
+  uint64_t found = 0, outside = 0;
   for (uint32_t t = 0; t < p.mesh.tetCount(); t += 5) {
     const glm::uvec4 q = p.mesh.tets[t];
-    // A point inside the tet, another near one of its faces, and one off its vertex 0.
     const glm::vec3 v0 = p.mesh.positions[q[0]], v1 = p.mesh.positions[q[1]], v2 = p.mesh.positions[q[2]],
                     v3 = p.mesh.positions[q[3]];
     for (const glm::vec3& x : {0.1f * v0 + 0.2f * v1 + 0.3f * v2 + 0.4f * v3, 0.5f * v0 + 0.5f * v1 + 1e-7f * v2,
                                v0 + 0.3f * (v0 - v3)}) {
-      glm::vec3 ga(0.0f), gb(0.0f);
-      float ra = 0.0f, rb = 0.0f;
-      const uint32_t ta = own.locate(x, 0, ga, a, &ra), tb = walk.locate(x, 0, gb, b, &rb);
-      ASSERT_EQ(ta, tb) << t;
-      EXPECT_EQ(ga, gb) << t;
-      EXPECT_EQ(ra, rb) << t;
-      found += ta != kBoundary;
+      glm::vec3 grad(0.0f);
+      float radius = 0.0f;
+      const uint32_t u = pel.locate(x, t, grad, stats, &radius);
+      if (u != kBoundary) {
+        ++found;
+        const glm::dvec4 l = barycentricOf(p.mesh, u, x);
+        EXPECT_GE(std::min(std::min(l.x, l.y), std::min(l.z, l.w)), -1e-5) << t << " -> " << u;
+        glm::dvec3 g(0.0);
+        for (int k = 0; k < 4; ++k) g += std::max(l[k], 0.0) * glm::dvec3(p.gradients.vertexGradient[p.mesh.tets[u][k]]);
+        EXPECT_LT(glm::length(glm::dvec3(grad) - g), 1e-4 * std::max(1.0, glm::length(g))) << t;
+        EXPECT_GT(radius, 0.0f) << t;
+        continue;
+      }
+      ++outside;
+      for (uint32_t v = 0; v < p.mesh.tetCount(); ++v) {
+        const glm::dvec4 l = barycentricOf(p.mesh, v, x);
+        ASSERT_LT(std::min(std::min(l.x, l.y), std::min(l.z, l.w)), 1e-6) << "tet " << v << " holds a point located outside";
+      }
     }
   }
   EXPECT_GT(found, p.mesh.tetCount() / 5);
-  EXPECT_EQ(a.locateSteps, b.locateSteps);
-  EXPECT_EQ(a.outside, b.outside);
+  EXPECT_GT(outside, 0u);  // points off a boundary vertex
+  EXPECT_EQ(stats.outside, outside);
 }
 
 }  // namespace
