@@ -95,6 +95,11 @@ class PelDetector {
   PelDetector(const TetMesh& mesh, const FieldGradients& gradients, const glm::uvec4* cells,
               const glm::vec4* vertices);
 
+  // Per vertex, the Green-Gauss gradient (xyz) and the mean insphere radius of the incident
+  // tets (w). The renderer's isosurface normals read these gradients too, so that a line
+  // test's first location finds the hit's vertices in the cache.
+  const glm::vec4* vertexData() const { return vertexData_.data(); }
+
   // x: the hit (unit cube), in tet; eye: the PEL light at the viewer; pixelSize: d_p at x.
   // hint (optional): the tile's last evaluations (PelHint), updated.
   PelResult evaluate(const glm::vec3& x, uint32_t tet, const glm::vec3& eye, float pixelSize, const PelSpec& spec,

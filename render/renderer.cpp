@@ -201,7 +201,6 @@ std::vector<Renderer::WalkCell> Renderer::walkCells(const TetMesh& mesh) {
 
 Renderer::Renderer(const TetMesh& mesh, const FieldGradients& gradients, int field, const PreIntegrator& preintegrator)
     : mesh_(mesh),
-      gradients_(gradients),
       scalar_(mesh.fields.at(static_cast<size_t>(field)).values),
       vertices_(walkVertices(mesh, scalar_)),
       cells_(walkCells(mesh)),
@@ -461,10 +460,12 @@ template <bool kVolume, bool kIso, bool kLog, bool kChords>
         const float tHit = tIn + f * segLen;
         if constexpr (kVolume)
           composite(acc, table ? pre_.segment(sa, value, tHit - ta) : pre_.segmentExact(sa, value, tHit - ta));
+        // The gradients from the line test's vertex records (the same values as the mesh's).
+        const glm::vec4* vertexData = pel_.vertexData();
         glm::vec3 grad(0.0f);
         for (int k2 = 0; k2 < 3; ++k2) {
-          grad += (1.0f - f) * w.pIn.w[k2] * gradients_.vertexGradient[w.pIn.g[k2]];
-          grad += f * pOut.w[k2] * gradients_.vertexGradient[pOut.g[k2]];
+          grad += (1.0f - f) * w.pIn.w[k2] * glm::vec3(vertexData[w.pIn.g[k2]]);
+          grad += f * pOut.w[k2] * glm::vec3(vertexData[pOut.g[k2]]);
         }
         isoHit(s, view, IsoHit{w.tet, isoIndex, tHit, grad, w.frame.o, w.frame.u, w.frame.v, w.frame.d, tStart}, acc,
                out, stats);

@@ -239,7 +239,6 @@ class Renderer {
   const glm::uvec4* cellWords() const { return reinterpret_cast<const glm::uvec4*>(cells_.data()); }
 
   const TetMesh& mesh_;
-  const FieldGradients& gradients_;
   const std::vector<float>& scalar_;
   std::vector<glm::vec4> vertices_;  // (position, scalar) per vertex, 16 bytes
   std::vector<WalkCell> cells_;
