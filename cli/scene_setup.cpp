@@ -116,11 +116,13 @@ std::unique_ptr<PreparedScene> prepareScene(const SceneDesc& scene) {
   p->renderer->walkRegion(makeRenderSettings(scene, p->mesh.normalization));
   p->times.region = stage.seconds();
   // What rendering no longer reads: the mesh's tets and neighbours (the renderer's walk records
-  // hold both; 32 bytes per tet) and the per-tet gradients (12; the vertex gradients are made).
-  // The barycentric matrices and insphere radii (40 bytes per tet) stay: the photic extremum
-  // line test locates points and sizes its stencils with them.
+  // hold both; 32 bytes per tet), the per-tet gradients (12; the vertex gradients are made) and
+  // the vertex gradients (12 bytes per vertex; the line test's vertex records hold a copy, which
+  // the isosurface normals read too). The barycentric matrices and insphere radii (40 bytes per
+  // tet) stay: the photic extremum line test locates points and sizes its stencils with them.
   p->mesh.releaseTopology();
   std::vector<glm::vec3>().swap(p->gradients.tetGradient);
+  std::vector<glm::vec3>().swap(p->gradients.vertexGradient);
   // Give what loading and these releases freed back to the system: glibc keeps freed heap
   // pages resident otherwise (the parser's buffers, the raw mesh), hundreds of MB on a big mesh.
   malloc_trim(0);

@@ -355,11 +355,11 @@ MemoryFootprint renderFootprint(const TetMesh& mesh) {
   MemoryFootprint f;
   // What stays while rendering (cli::prepareScene): per tet the walk record (4 vertex ids, 4
   // neighbour codes; the mesh's own tets and neighbours are released), the barycentric matrix
-  // and the insphere radius; per vertex the position, one field, the Green-Gauss gradient, the
-  // walk's position-and-value and the line test's gradient-and-radius; per boundary face its
-  // code and Embree's triangle.
+  // and the insphere radius; per vertex the position, one field, the walk's position-and-value
+  // and the line test's gradient-and-radius (the Green-Gauss gradients themselves are released:
+  // that record holds them); per boundary face its code and Embree's triangle.
   f.totalBytes = m * (2 * sizeof(glm::uvec4) + sizeof(glm::mat3) + sizeof(float)) +
-                 n * (sizeof(glm::vec3) + sizeof(float) + sizeof(glm::vec3) + 2 * sizeof(glm::vec4)) +
+                 n * (sizeof(glm::vec3) + sizeof(float) + 2 * sizeof(glm::vec4)) +
                  mesh.boundaryFaces.size() * (sizeof(uint32_t) + 3 * sizeof(uint32_t));
   f.bytesPerTet = m ? double(f.totalBytes) / double(m) : 0.0;
   return f;

@@ -113,8 +113,10 @@ struct TraceStep {
 
 class Renderer {
  public:
-  // Keeps references: mesh, gradients and the pre-integrator must outlive the renderer.
-  // Reads neither mesh.barycentric nor mesh.insphere (cli/scene_setup frees them once built).
+  // Keeps references: mesh and the pre-integrator must outlive the renderer. The gradients are
+  // copied (the line test's vertex records) and may be freed once it is built, and so may the
+  // mesh's tets and neighbours (its walk records hold them); mesh.barycentric and mesh.insphere
+  // are read while rendering (the line test's point location and stencil spacing).
   Renderer(const TetMesh& mesh, const FieldGradients& gradients, int field, const PreIntegrator& preintegrator);
 
   // progress, when given, is called now and then with (tiles done, tiles in all), from one

@@ -243,8 +243,9 @@ TEST(TetMesh, FootprintUnderBudget) {
   spec.points = {20, 20, 20};
   TetMesh mesh = TetMesh::build(buildGrid(spec));
   MemoryFootprint f = renderFootprint(mesh);
+  // 72 per tet, 48 per vertex (8,000 over 41,154 tets), 16 per boundary face (4,332): 83.0.
   EXPECT_LE(f.bytesPerTet, 100.0);
-  EXPECT_GT(f.bytesPerTet, 84.0);
+  EXPECT_NEAR(f.bytesPerTet, 72.0 + 48.0 * 8000 / 41154 + 16.0 * 4332 / 41154, 0.01);
 }
 
 }  // namespace
