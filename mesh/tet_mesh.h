@@ -135,9 +135,8 @@ FieldGradients computeGradients(const TetMesh& mesh, int field);
 // the rest): the walk record (vertex ids and neighbour codes), barycentric matrix and insphere
 // radius per tet (72); positions, the field's values, the walk's (position, value) and the line
 // test's (gradient, radius) per vertex (48; the vertex gradients are released, the line test
-// holds a copy); boundary face codes and
-// Embree's index buffer (16 per boundary face); shared out over the tets. Embree's own BVH is
-// not included (render --stats reports the entry scene).
+// holds a copy); boundary face codes and Embree's index buffer (16 per boundary face); shared
+// out over the tets. Embree's own BVH is not included (render --stats reports the entry scene).
 struct MemoryFootprint {
   uint64_t totalBytes = 0;
   double bytesPerTet = 0;
