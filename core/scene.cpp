@@ -707,6 +707,7 @@ void fields(Io& io, RenderDesc& r) {
   io.field("skip_margin", r.skipMargin, closed(0, 64));
   io.field("packets", r.packets);
   io.field("coverage_cull", r.coverageCull);
+  io.field("raster_entry", r.rasterEntry);
 }
 
 template <class Io>

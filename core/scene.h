@@ -157,6 +157,7 @@ struct RenderDesc {
   int skipMargin = 0;      // layers of those tets next to the others walked anyway
   bool packets = true;     // volume-only frames walk 8 rays at a time in AVX2 lanes (Renderer::tracePackets)
   bool coverageCull = true;  // rays that cannot enter skip Embree's query (EntryScene::Coverage)
+  bool rasterEntry = true;   // with the cull: first entries by a raster of the entry faces, not Embree
 };
 
 struct OutputDesc {

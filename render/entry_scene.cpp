@@ -2,6 +2,8 @@
 
 #include <embree3/rtcore.h>
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -41,6 +43,85 @@ void entryFilter(const RTCFilterFunctionNArguments* args) {
     // Exit-facing faces and the face just left are not entries.
     if (prim == ctx->skipPrim || ctx->sign * glm::dot(ctx->normals[prim], d) >= 0.0f) args->valid[i] = 0;
   }
+}
+
+// A face for the raster, with the pixels [x0, x1] x [y0, y1] whose centres its image's
+// bounding box holds.
+struct RasterBox {
+  uint32_t face;
+  int x0, x1, y0, y1;
+};
+
+// Coverage::entries: per pixel of a W x H image the code of the nearest face whose image
+// (vertices projected by Camera::project: pixel coordinates and the depth along the view
+// axis) holds the pixel centre, kBoundary where none does. Rows in bands of kBand, the bands
+// in parallel, the faces of each in the scene's order: the result does not depend on the
+// thread count.
+std::vector<uint32_t> rasterise(int W, int H, bool perspective, const std::vector<glm::dvec3>& p,
+                                const uint32_t* indices, const std::vector<uint32_t>& faceCodes,
+                                const std::vector<RasterBox>& boxes) {
+  constexpr int kBand = 8;
+  const int bands = (H + kBand - 1) / kBand;
+  std::vector<std::vector<uint32_t>> inBand(static_cast<size_t>(bands));
+  for (size_t i = 0; i < boxes.size(); ++i)
+    for (int b = boxes[i].y0 / kBand; b <= boxes[i].y1 / kBand; ++b) inBand[size_t(b)].push_back(uint32_t(i));
+  std::vector<uint32_t> entries(size_t(W) * size_t(H), kBoundary);
+  tbb::parallel_for(0, bands, [&](int b) {
+    const int yb0 = b * kBand, yb1 = std::min(H, yb0 + kBand) - 1;
+    // The nearest face's key at each pixel of the band: minus the inverse depth (perspective,
+    // where 1/depth is affine in the image) or the depth (orthographic).
+    std::vector<double> nearest(size_t(yb1 - yb0 + 1) * size_t(W), INFINITY);
+    for (const uint32_t i : inBand[size_t(b)]) {
+      const RasterBox& box = boxes[i];
+      const uint32_t* const t = indices + 3 * size_t(box.face);
+      const glm::dvec3& A = p[t[0]];
+      const glm::dvec3& B = p[t[1]];
+      const glm::dvec3& C = p[t[2]];
+      const double area = (B.x - A.x) * (C.y - A.y) - (B.y - A.y) * (C.x - A.x);
+      if (!(area != 0.0)) continue;  // edge-on: no centre strictly inside
+      const double s = area > 0.0 ? 1.0 : -1.0;
+      // Edge k runs from vertex k to k + 1 and weighs the vertex opposite it (k + 2). Its value
+      // at a point is computed from its lower vertex id, so that the two faces that share it
+      // compute the same number; sg turns that into this face's inner side. A point exactly
+      // on the edge (value 0) goes to the face for which sg is positive: one of the two,
+      // since neighbouring faces facing the eye run along their common edge in opposite
+      // directions.
+      double ox[3], oy[3], ex[3], ey[3], sg[3], weight[3];
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t i0 = t[k], i1 = t[(k + 1) % 3];
+        const bool up = i0 < i1;
+        const glm::dvec3& lo = up ? p[i0] : p[i1];
+        const glm::dvec3& hi = up ? p[i1] : p[i0];
+        ox[k] = lo.x;
+        oy[k] = lo.y;
+        ex[k] = hi.x - lo.x;
+        ey[k] = hi.y - lo.y;
+        sg[k] = up ? s : -s;
+        const double z = p[t[(k + 2) % 3]].z;
+        weight[k] = (perspective ? -1.0 / z : z) / std::abs(area);
+      }
+      for (int y = std::max(box.y0, yb0); y <= std::min(box.y1, yb1); ++y) {
+        const double py = y + 0.5;
+        double* const row = nearest.data() + size_t(y - yb0) * size_t(W);
+        uint32_t* const out = entries.data() + size_t(y) * size_t(W);
+        for (int x = box.x0; x <= box.x1; ++x) {
+          const double px = x + 0.5;
+          double key = 0.0;
+          bool inside = true;
+          for (int k = 0; k < 3; ++k) {
+            const double v = sg[k] * (ex[k] * (py - oy[k]) - ey[k] * (px - ox[k]));
+            inside = inside && (v > 0.0 || (v == 0.0 && sg[k] > 0.0));
+            key += v * weight[k];
+          }
+          if (inside && key < row[x]) {
+            row[x] = key;
+            out[x] = faceCodes[box.face];
+          }
+        }
+      }
+    }
+  });
+  return entries;
 }
 
 }  // namespace
@@ -117,7 +198,7 @@ EntryScene::~EntryScene() {
   delete impl_;
 }
 
-EntryScene::Coverage EntryScene::coverage(const Camera& camera, int shift) const {
+EntryScene::Coverage EntryScene::coverage(const Camera& camera, int shift, bool entries) const {
   Coverage c;
   c.shift = std::clamp(shift, 0, 8);
   const int W = camera.width(), H = camera.height(), block = 1 << c.shift;
@@ -125,6 +206,7 @@ EntryScene::Coverage EntryScene::coverage(const Camera& camera, int shift) const
   c.depth.assign(size_t(c.columns) * size_t((H + block - 1) >> c.shift), -INFINITY);
   const bool perspective = camera.projection() == Projection::Perspective;
   std::vector<glm::vec3> projected(impl_->vertexCount);
+  std::vector<glm::dvec3> exact(entries ? impl_->vertexCount : 0);  // the raster's, in double
   for (size_t i = 0; i < impl_->vertexCount; ++i) {
     const float* v = impl_->vertices + 3 * i;
     const glm::dvec3 q = camera.project(glm::dvec3(v[0], v[1], v[2]));
@@ -133,7 +215,9 @@ EntryScene::Coverage EntryScene::coverage(const Camera& camera, int shift) const
     if ((perspective && !(q.z > 1e-6)) || !std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z))
       return Coverage{};
     projected[i] = glm::vec3(q);
+    if (entries) exact[i] = q;
   }
+  std::vector<RasterBox> boxes;  // the raster's faces
   const glm::dvec3 eye = camera.eye(), forward = camera.forward();
   for (size_t f = 0; f < impl_->faceCount; ++f) {
     const uint32_t* t = impl_->indices + 3 * f;
@@ -144,7 +228,8 @@ EntryScene::Coverage EntryScene::coverage(const Camera& camera, int shift) const
     const glm::dvec3 n(impl_->normals[f]);
     const float* v0 = impl_->vertices + 3 * size_t(t[0]);
     const glm::dvec3 toEye = perspective ? eye - glm::dvec3(v0[0], v0[1], v0[2]) : -forward;
-    if (glm::dot(n, toEye) < -1e-4 * glm::length(n) * glm::length(toEye)) continue;
+    const double facing = glm::dot(n, toEye);
+    if (facing < -1e-4 * glm::length(n) * glm::length(toEye)) continue;
     const glm::vec3 a = projected[t[0]], b = projected[t[1]], d = projected[t[2]];
     const glm::vec2 lo = glm::vec2(glm::min(glm::min(a, b), d)) - 1.0f, hi = glm::vec2(glm::max(glm::max(a, b), d)) + 1.0f;
     const float far = std::max({a.z, b.z, d.z});
@@ -157,6 +242,21 @@ EntryScene::Coverage EntryScene::coverage(const Camera& camera, int shift) const
         float& depth = c.depth[size_t(by) * size_t(c.columns) + size_t(bx)];
         depth = std::max(depth, far);
       }
+    // The raster takes the faces a ray enters by for certain (the eye strictly outside).
+    if (entries && facing > 0.0) {
+      const glm::dvec3 &A = exact[t[0]], &B = exact[t[1]], &C = exact[t[2]];
+      const double xlo = std::min({A.x, B.x, C.x}) - 0.5, xhi = std::max({A.x, B.x, C.x}) - 0.5;
+      const double ylo = std::min({A.y, B.y, C.y}) - 0.5, yhi = std::max({A.y, B.y, C.y}) - 0.5;
+      // Clamped to the image before the conversion to int.
+      const auto first = [](double lo, int n) { return int(std::ceil(std::clamp(lo, 0.0, double(n)))); };
+      const auto last = [](double hi, int n) { return int(std::floor(std::clamp(hi, -1.0, double(n - 1)))); };
+      const RasterBox box{uint32_t(f), first(xlo, W), last(xhi, W), first(ylo, H), last(yhi, H)};
+      if (box.x0 <= box.x1 && box.y0 <= box.y1) boxes.push_back(box);
+    }
+  }
+  if (entries) {
+    c.width = W;
+    c.entries = rasterise(W, H, perspective, exact, impl_->indices, impl_->faceCodes, boxes);
   }
   return c;
 }

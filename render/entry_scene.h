@@ -50,10 +50,23 @@ class EntryScene {
   // centre of a block enters by no face at depths beyond the block's, so a ray of a -inf
   // block need not query, nor one that has gone past that depth. Empty (every ray queries)
   // when a face reaches to or behind a perspective eye's plane.
+  //
+  // With entries (coverage(camera, shift, true)) also per pixel the face its ray enters by
+  // first, found by rasterising those faces: a pixel centre belongs to the faces whose image
+  // holds it (edge functions in double from the projected vertices, each edge evaluated from
+  // its lower vertex id, and a point on an edge given to one side only, so that neighbouring
+  // faces neither both claim nor both miss it), and of those to the nearest at the centre
+  // (perspective-correct depth; the first face in the scene's order on a tie). kBoundary
+  // where none holds the centre (the ray then asks Embree, as without the raster).
   struct Coverage {
     int shift = 0, columns = 0;  // blocks of 2^shift pixels (a shift, not a division, per pixel)
     std::vector<float> depth;
+    int width = 0;                  // of the image, when entries are kept
+    std::vector<uint32_t> entries;  // per pixel: the face code entered first, or kBoundary
     bool empty() const { return depth.empty(); }
+    uint32_t entry(int x, int y) const {
+      return entries.empty() ? kBoundary : entries[size_t(y) * size_t(width) + size_t(x)];
+    }
     float farthest(int x, int y) const {
       return depth.empty() ? INFINITY : depth[size_t(y >> shift) * size_t(columns) + size_t(x >> shift)];
     }
@@ -66,7 +79,7 @@ class EntryScene {
       return true;
     }
   };
-  Coverage coverage(const Camera& camera, int shift) const;
+  Coverage coverage(const Camera& camera, int shift, bool entries = false) const;
 
   double buildSeconds() const { return buildSeconds_; }
   uint64_t bytes() const { return bytes_; }

@@ -62,6 +62,7 @@ struct Renderer::PixelOut {
   bool pelTested = false, line = false;  // the first line test along the ray
   PelHint* pelHint = nullptr;            // the tile's (see PelHint)
   float farthestEntry = INFINITY;        // no entry face beyond this depth (EntryScene::Coverage)
+  uint32_t firstFace = kBoundary;        // the face the ray enters by first (Coverage::entries), if known
   float lineStrength = NAN, lineScaled = NAN;
 };
 
@@ -338,16 +339,18 @@ template <bool kIso>
 }
 
 template <bool kIso>
-[[gnu::always_inline]] inline bool Renderer::beginWalk(const Ray& ray, float tStart, const EntryScene& entry, Walk& w,
-                                                       RenderStats& stats) const {
-  // A ray that misses the mesh's bounds misses its boundary: no Embree query (on the small
-  // meshes most of the image's rays miss, and a slab test costs a tenth of a query). The rays
-  // whose pixel no entry face reaches (EntryScene::Coverage) render() and tracePackets() do
-  // not even make.
-  if (!hitsBounds(ray)) return false;
+[[gnu::always_inline]] inline bool Renderer::beginWalk(const Ray& ray, float tStart, const EntryScene& entry,
+                                                       uint32_t firstFace, Walk& w, RenderStats& stats) const {
   EntryHit hit;
-  ++stats.entryQueries;
-  if (!entry.next(ray.origin, ray.direction, 0.0f, kBoundary, hit)) return false;
+  if (!(firstFace != kBoundary && rasterHit(ray, firstFace, hit))) {
+    // A ray that misses the mesh's bounds misses its boundary: no Embree query (on the small
+    // meshes most of the image's rays miss, and a slab test costs a tenth of a query). The
+    // rays whose pixel no entry face reaches (EntryScene::Coverage) render() and
+    // tracePackets() do not even make.
+    if (!hitsBounds(ray)) return false;
+    ++stats.entryQueries;
+    if (!entry.next(ray.origin, ray.direction, 0.0f, kBoundary, hit)) return false;
+  }
   ++stats.raysInMesh;
   w.frame = RayFrame(Ray{ray.origin + hit.t * ray.direction, ray.direction});
   w.tStart = tStart - hit.t;
@@ -525,7 +528,7 @@ PHOTIC_WALK_CLONES void Renderer::traceRay(const Ray& ray, float tStart, const R
   const EntryScene& entry = entryOf(region);
   Walk w;
   w.acc = out.acc;
-  if (!beginWalk<kIso>(ray, tStart, entry, w, stats)) return;
+  if (!beginWalk<kIso>(ray, tStart, entry, out.firstFace, w, stats)) return;
   while (walkStep<kVolume, kIso, kLog, kChords>(w, s, view, region, entry, out, stats, log)) {
   }
   out.acc = w.acc;
@@ -863,7 +866,9 @@ void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const
       outs[i].farthestEntry = farthest;
       const Ray ray = camera.ray(x + 0.5, y + 0.5);
       const float back = startDistance(ray);
-      if (beginWalk<kIso>(Ray{ray.origin - back * ray.direction, ray.direction}, back, entry, walks[i], stats)) {
+      outs[i].firstFace = coverage.entry(x, y);
+      if (beginWalk<kIso>(Ray{ray.origin - back * ray.direction, ray.direction}, back, entry, outs[i].firstFace,
+                          walks[i], stats)) {
         pixel[i] = p;
         toLane(i);
         return true;
@@ -1186,7 +1191,7 @@ Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStat
       [&] {
         region = walkRegion(s);
         // The pixels whose rays can enter what the frame walks; the others skip Embree's query.
-        if (s.coverageCull) coverage = entryOf(region.get()).coverage(camera, kCoverageShift);
+        if (s.coverageCull) coverage = entryOf(region.get()).coverage(camera, kCoverageShift, s.rasterEntry);
       });
   const View view = makeView(camera);
   const int tile = std::max(1, s.tileSize);
@@ -1220,6 +1225,7 @@ Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStat
           PixelOut out;
           out.pelHint = &hint;
           out.farthestEntry = farthest;
+          out.firstFace = coverage.entry(x, y);
           Ray ray = camera.ray(x + 0.5, y + 0.5);
           float back = startDistance(ray);
           Ray walk{ray.origin - back * ray.direction, ray.direction};
@@ -1354,6 +1360,9 @@ glm::vec4 Renderer::tracePixel(const Camera& camera, const RenderSettings& s, in
   PixelOut out;
   RenderStats st;
   const std::shared_ptr<const WalkRegion> region = walkRegion(s);
+  // The entry face the frame's raster gives this pixel, so that the trace is the frame's ray.
+  if (s.coverageCull && s.rasterEntry && x >= 0 && y >= 0 && x < camera.width() && y < camera.height())
+    out.firstFace = entryOf(region.get()).coverage(camera, kCoverageShift, true).entry(x, y);
   dispatch(walk, back, s, makeView(camera), region.get(), out, st, &steps);
   return overBackground(out.acc, s.background);
 }
@@ -1373,6 +1382,14 @@ double Renderer::facePlaneT(const Ray& ray, uint32_t code) const {
   const glm::dvec3 a{glm::vec3(vertices_[q[fv[0]]])}, b{glm::vec3(vertices_[q[fv[1]]])}, c{glm::vec3(vertices_[q[fv[2]]])};
   const glm::dvec3 n = glm::cross(b - a, c - a);
   return glm::dot(n, a - glm::dvec3(ray.origin)) / glm::dot(n, glm::dvec3(ray.direction));
+}
+
+bool Renderer::rasterHit(const Ray& ray, uint32_t code, EntryHit& hit) const {
+  const double t = facePlaneT(ray, code);
+  if (!(t >= 0.0 && t < double(std::numeric_limits<float>::max()))) return false;
+  hit.t = static_cast<float>(t);
+  hit.faceCode = code;
+  return true;
 }
 
 Renderer::ChordCheck Renderer::checkChords(const Ray& ray) const {
@@ -1443,6 +1460,7 @@ RenderSettings makeRenderSettings(const SceneDesc& scene, const Normalization& n
   s.skipMargin = scene.render.skipMargin;
   s.packets = scene.render.packets;
   s.coverageCull = scene.render.coverageCull;
+  s.rasterEntry = scene.render.rasterEntry;
   return s;
 }
 

@@ -62,6 +62,12 @@ struct RenderSettings {
   // Rays through pixels where no entry face's image reaches (EntryScene::coverage) skip
   // Embree's query: the same frame, fewer queries. Off only for the tests that compare.
   bool coverageCull = true;
+  // With the cull, the faces rays enter by first are rasterised too (EntryScene::Coverage's
+  // entries), and a ray whose pixel centre one holds enters there without asking Embree; the
+  // entry point is where the ray meets that face's plane, in double. Off: Embree finds every
+  // entry (the same faces but where a pixel centre lies on an edge, and entry points within
+  // float rounding of these).
+  bool rasterEntry = true;
   // Whether the volume is integrated: the lines style draws only lines on the paper.
   bool drawsVolume() const { return volume && style != RenderStyle::Lines; }
 };
@@ -199,8 +205,10 @@ class Renderer {
   // until it returns false; the packet walk (tracePackets) keeps 8 of them side by side and
   // hands a lane to walkStep() for the steps its vector code does not take.
   struct Walk;
+  // firstFace: the face the raster found the ray enters by first (kBoundary: ask Embree).
   template <bool kIso>
-  bool beginWalk(const Ray& ray, float tStart, const EntryScene& entry, Walk& w, RenderStats& stats) const;
+  bool beginWalk(const Ray& ray, float tStart, const EntryScene& entry, uint32_t firstFace, Walk& w,
+                 RenderStats& stats) const;
   template <bool kIso>
   void enterFace(Walk& w) const;
   template <bool kVolume, bool kIso, bool kLog, bool kChords>
@@ -224,6 +232,9 @@ class Renderer {
   // A ray's colour acc (premultiplied) over the background bg (straight alpha).
   static glm::vec4 overBackground(const glm::vec4& acc, const glm::vec4& bg);
   double facePlaneT(const Ray& ray, uint32_t faceCode) const;
+  // The ray's entry by the face the raster found (Coverage::entries): where it meets the
+  // face's plane; false (ask Embree) where that is not a finite t >= 0.
+  bool rasterHit(const Ray& ray, uint32_t faceCode, EntryHit& hit) const;
   float boundaryT(const glm::vec3& origin, const glm::vec3& direction, uint32_t faceCode, float fallback) const;
 
   // What one step of the walk reads of a tet, in one 32-byte line: its vertex ids and the

@@ -3,12 +3,14 @@
 // sets, with every case the vector step hands back to walkStep (mesh and walked-part
 // boundaries, control points, thick segments, the eye inside the mesh, early termination,
 // the step cap). And the coverage cull (EntryScene::Coverage: rays that cannot enter skip
-// Embree's query) on and off: the same frame, fewer queries.
+// Embree's query) on and off: the same frame, fewer queries; and the first entries by its
+// raster (Coverage::entries) against Embree's: the same faces, nearly the same frame.
 #include <gtest/gtest.h>
 
 #include <tbb/global_control.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 
@@ -78,12 +80,39 @@ double expectSameFrame(const Renderer& renderer, const Camera& cam, RenderSettin
 
 // The coverage cull (EntryScene::Coverage) on and off: the same frame; returns the queries
 // saved.
-int64_t expectSameWithCull(const Renderer& renderer, const Camera& cam, const RenderSettings& s,
-                           const std::string& what) {
+int64_t expectSameWithCull(const Renderer& renderer, const Camera& cam, RenderSettings s, const std::string& what) {
+  s.rasterEntry = false;  // the entries by the raster are expectNearlySameWithRaster's
   const auto [off, on] = expectSameBits(renderer, cam, s, &RenderSettings::coverageCull, what + ", cull");
   EXPECT_LE(on.entryQueries, off.entryQueries) << what;
   EXPECT_EQ(on.packetSteps, off.packetSteps) << what;
   return int64_t(off.entryQueries) - int64_t(on.entryQueries);
+}
+
+// The first entries by the raster of the entry faces (Coverage::entries) against Embree's:
+// the same rays enter, the frames differ only where a pixel centre lies on an edge or by the
+// rounding of the entry point, and all but those rays skip Embree.
+void expectNearlySameWithRaster(const Renderer& renderer, const Camera& cam, RenderSettings s, const std::string& what) {
+  s.rasterEntry = false;
+  RenderStats off;
+  const Frame a = renderer.render(cam, s, off);
+  s.rasterEntry = true;
+  RenderStats on;
+  const Frame b = renderer.render(cam, s, on);
+  float worst = 0.0f;
+  size_t differing = 0;
+  for (size_t i = 0; i < a.color.size(); ++i) {
+    const float d = glm::length(a.color[i] - b.color[i]);
+    worst = std::max(worst, d);
+    differing += d > 1e-3f;
+  }
+  EXPECT_LE(differing, a.color.size() / 1000 + 1) << what << " (worst " << worst << ")";
+  EXPECT_EQ(off.rays, on.rays) << what;
+  EXPECT_EQ(off.raysInMesh, on.raysInMesh) << what;
+  EXPECT_EQ(off.reentries, on.reentries) << what;
+  EXPECT_NEAR(double(on.cellSteps), double(off.cellSteps), 1e-4 * double(off.cellSteps) + 8) << what;
+  // What is left for Embree: the re-entries, and the pixels whose bounding-box coverage no face holds.
+  EXPECT_LT(on.entryQueries, off.entryQueries) << what;
+  EXPECT_LE(on.entryQueries, off.entryQueries - off.raysInMesh + off.raysInMesh / 200 + 1) << what;
 }
 
 // A torus field on a grid, a TF of many control points with a transparent end (the walk
@@ -127,6 +156,10 @@ TEST(Packets, SameFrameAsTheOneRayWalkOnAGrid) {
   EXPECT_GT(expectSameWithCull(*fx.renderer, test::lookAt({0.3, -2.5, 0.9}, 40, 40, 30.0, Projection::Orthographic, 1.6),
                                s, "orthographic"),
             0);
+  expectNearlySameWithRaster(*fx.renderer, outside, s, "perspective");
+  expectNearlySameWithRaster(*fx.renderer,
+                             test::lookAt({0.3, -2.5, 0.9}, 40, 40, 30.0, Projection::Orthographic, 1.6), s,
+                             "orthographic");
   // Inside the mesh but outside the walked part: that part's boundary is in front of the eye.
   expectSameWithCull(*fx.renderer, eyeInTheMesh(), s, "eye inside");
   RenderSettings all = s;
@@ -184,7 +217,10 @@ TEST(Packets, TilesNoRayEntersAreTheBackground) {
     s.isosurfaces[0].pel.enabled = true;
     s.lights = {LightSpec{}};
     const std::string what = packets ? "packets" : "one ray";
+    s.rasterEntry = false;
     const auto [off, on] = expectSameBits(*fx.renderer, far, s, &RenderSettings::coverageCull, what);
+    s.rasterEntry = true;
+    expectNearlySameWithRaster(*fx.renderer, far, s, what);
     EXPECT_EQ(on.rays, uint64_t(150 * 130)) << what;
     EXPECT_GT(on.raysInMesh, 300u) << what;  // the mesh is in the picture
     EXPECT_LT(on.entryQueries, off.entryQueries) << what;
@@ -199,6 +235,44 @@ TEST(Packets, TilesNoRayEntersAreTheBackground) {
     const size_t background = size_t(std::count(f.isoId.begin(), f.isoId.end(), -1));
     EXPECT_GT(background, f.isoId.size() * 3 / 4) << what;
   }
+}
+
+// The raster's edge rule: on a grid seen straight along an axis, orthographic, a column and a
+// row of pixel centres lie exactly on the grid's lines, and the diagonal on the cells' split
+// edges; each of those centres still enters by one face (the nearest face facing the eye, as
+// Embree's hit, which is on the cube's side z = 0.5), and no centre of the cube's image is missed.
+TEST(Packets, RasterGivesPixelCentresOnEdgesToOneFace) {
+  const TetMesh mesh = torusGrid(5);  // spacing 0.25 over [-0.5, 0.5]^3 (the unit cube)
+  const EntryScene entry(mesh);
+  const int n = 65;  // pixel centre 32 at x = 0 exactly
+  const Camera cam(Projection::Orthographic, {0.0, 0.0, 3.0}, {0.0, 0.0, 0.0}, {0.0, 1.0, 0.0}, 30.0, 2.0, n, n);
+  const EntryScene::Coverage c = entry.coverage(cam, 2, true);
+  ASSERT_FALSE(c.empty());
+  int inside = 0, missed = 0, other = 0;
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) {
+      const Ray ray = cam.ray(x + 0.5, y + 0.5);
+      const bool within = std::abs(ray.origin.x) < 0.5f && std::abs(ray.origin.y) < 0.5f;
+      const uint32_t face = c.entry(x, y);
+      if (!within) {
+        EXPECT_EQ(face, kBoundary) << x << "," << y;
+        continue;
+      }
+      ++inside;
+      if (face == kBoundary) {
+        ++missed;
+        continue;
+      }
+      // A face of the side z = 1.
+      const glm::uvec4& q = mesh.tets[codeTet(face)];
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(mesh.positions[q[kFaceVertices[codeFace(face)][k]]].z, 0.5f) << x << "," << y;
+      EntryHit hit;
+      ASSERT_TRUE(entry.next(ray.origin, ray.direction, 0.0f, kBoundary, hit));
+      other += hit.faceCode != face;
+    }
+  EXPECT_EQ(inside, 33 * 33);  // centres 16-48 of each row and column
+  EXPECT_EQ(missed, 0);
+  std::printf("[ raster ] grid seen along z: %d centres, %d on another face than Embree's\n", inside, other);
 }
 
 TEST(Packets, ThickSegmentsAndOpaqueVolumes) {
@@ -261,6 +335,7 @@ TEST_P(DatasetPackets, SameFrameAsTheOneRayWalk) {
     RenderSettings all = s;
     all.skipEmpty = false;
     EXPECT_GT(expectSameWithCull(*fx.renderer, test::lookAt(eye, 72, 60, 35.0), all, GetParam()), 0);
+    expectNearlySameWithRaster(*fx.renderer, test::lookAt(eye, 72, 60, 35.0), all, GetParam());
   }
 }
 
@@ -290,6 +365,63 @@ TEST_P(DatasetPackets, CoverageHoldsEveryEntry) {
       }
     EXPECT_GT(entries, 0);
     EXPECT_GT(culled, 0);
+  }
+}
+
+// The raster's first entry faces against Embree's first hits, pixel by pixel: the same face
+// but where a pixel centre lies within rounding of an edge (then a face next to it, entered
+// at the same depth), and a face exactly where Embree finds one. And no pixel centre of the
+// mesh's image falls between two faces (the edge rule gives each centre on an edge to one).
+TEST_P(DatasetPackets, RasterFindsEmbreesFirstEntries) {
+  PHOTIC_REQUIRE_DATASETS(dir);
+  TetMesh mesh = loadMesh(dir + "/" + GetParam());
+  const EntryScene entry(mesh);
+  for (const Camera& cam : {test::lookAt({1.3, -2.0, 1.1}, 180, 140, 35.0), test::lookAt({-2.2, 0.4, -0.8}, 128, 128, 28.0),
+                            test::lookAt({0.4, 2.2, 0.3}, 120, 100, 30.0, Projection::Orthographic, 1.2)}) {
+    const EntryScene::Coverage c = entry.coverage(cam, 2, true);
+    ASSERT_FALSE(c.empty());
+    ASSERT_EQ(c.entries.size(), size_t(cam.width()) * size_t(cam.height()));
+    int hits = 0, same = 0, onlyEmbree = 0, onlyRaster = 0;
+    for (int y = 0; y < cam.height(); ++y)
+      for (int x = 0; x < cam.width(); ++x) {
+        const Ray ray = cam.ray(x + 0.5, y + 0.5);
+        EntryHit hit;
+        const bool embree = entry.next(ray.origin, ray.direction, 0.0f, kBoundary, hit);
+        const uint32_t face = c.entry(x, y);
+        if (!embree) {
+          onlyRaster += face != kBoundary;
+          continue;
+        }
+        ++hits;
+        if (face == kBoundary) {
+          ++onlyEmbree;
+          continue;
+        }
+        if (face == hit.faceCode) {
+          ++same;
+          continue;
+        }
+        // Another face: it must share a vertex with Embree's and be met at the same depth.
+        const auto corners = [&](uint32_t code) {
+          const glm::uvec4& q = mesh.tets[codeTet(code)];
+          const auto& fv = kFaceVertices[codeFace(code)];
+          return std::array<uint32_t, 3>{q[fv[0]], q[fv[1]], q[fv[2]]};
+        };
+        const auto fa = corners(face), fb = corners(hit.faceCode);
+        bool shares = false;
+        for (uint32_t i : fa) shares = shares || std::find(fb.begin(), fb.end(), i) != fb.end();
+        EXPECT_TRUE(shares) << GetParam() << " pixel " << x << "," << y;
+        const glm::dvec3 A(mesh.positions[fa[0]]), B(mesh.positions[fa[1]]), C(mesh.positions[fa[2]]);
+        const glm::dvec3 n = glm::cross(B - A, C - A);
+        const double t = glm::dot(n, A - glm::dvec3(ray.origin)) / glm::dot(n, glm::dvec3(ray.direction));
+        EXPECT_NEAR(t, hit.t, 1e-5 * (1.0 + std::abs(t))) << GetParam() << " pixel " << x << "," << y;
+      }
+    std::printf("[ raster ] %s %dx%d: %d Embree hits, raster same face %d, another %d, none %d; raster only %d\n",
+                GetParam(), cam.width(), cam.height(), hits, same, hits - same - onlyEmbree, onlyEmbree, onlyRaster);
+    EXPECT_GT(hits, 1000) << GetParam();
+    EXPECT_GE(same, hits - hits / 500) << GetParam();
+    EXPECT_LE(onlyEmbree, hits / 2000) << GetParam();
+    EXPECT_LE(onlyRaster, hits / 2000) << GetParam();
   }
 }
 
