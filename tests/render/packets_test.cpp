@@ -238,9 +238,9 @@ TEST(Packets, TilesNoRayEntersAreTheBackground) {
 }
 
 // The raster's edge rule: on a grid seen straight along an axis, orthographic, a column and a
-// row of pixel centres lie exactly on the grid's lines, and the diagonal on the cells' split
-// edges; each of those centres still enters by one face (the nearest face facing the eye, as
-// Embree's hit, which is on the cube's side z = 0.5), and no centre of the cube's image is missed.
+// row of pixel centres lie exactly on grid lines (x = 0 and y = 0), the middle one on a
+// vertex; each of those centres still enters by a face of the cube's near side z = 0.5 (as
+// Embree's hit), and no centre of the cube's image is missed.
 TEST(Packets, RasterGivesPixelCentresOnEdgesToOneFace) {
   const TetMesh mesh = torusGrid(5);  // spacing 0.25 over [-0.5, 0.5]^3 (the unit cube)
   const EntryScene entry(mesh);
@@ -263,7 +263,7 @@ TEST(Packets, RasterGivesPixelCentresOnEdgesToOneFace) {
         ++missed;
         continue;
       }
-      // A face of the side z = 1.
+      // A face of the near side.
       const glm::uvec4& q = mesh.tets[codeTet(face)];
       for (int k = 0; k < 3; ++k) EXPECT_EQ(mesh.positions[q[kFaceVertices[codeFace(face)][k]]].z, 0.5f) << x << "," << y;
       EntryHit hit;
