@@ -70,6 +70,8 @@ const LineTests& lineTests(const std::string& name) {
   // isovalue (the lines style walks only the tets that do).
   const float iso = settings.isosurfaces[0].value;
   std::vector<TraceStep> steps;
+  // The frame's raster of entry faces, once (tracePixel would make it per call).
+  const EntryScene::Coverage raster = L.prepared->renderer->entryRaster(camera, settings);
   const float perDistance = static_cast<float>(camera.pixelSize(1.0));
   const float scale = static_cast<float>(mesh.normalization.scale);
   for (int ty = 0; ty < kSize; ty += kTile)
@@ -82,7 +84,7 @@ const LineTests& lineTests(const std::string& name) {
           const Ray ray = camera.ray(x + 0.5, y + 0.5);
           const glm::vec3 p = ray.origin + frame.depth[i] * scale * ray.direction;
           steps.clear();
-          L.prepared->renderer->tracePixel(camera, settings, x, y, steps);
+          L.prepared->renderer->tracePixel(camera, settings, x, y, steps, &raster);
           uint32_t t = kBoundary;
           for (const TraceStep& st : steps)
             if ((st.sIn - iso) * (st.sOut - iso) <= 0.0f) {

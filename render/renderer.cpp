@@ -1352,8 +1352,13 @@ std::shared_ptr<const Renderer::WalkRegion> Renderer::walkRegion(const RenderSet
   return result;
 }
 
+EntryScene::Coverage Renderer::entryRaster(const Camera& camera, const RenderSettings& s) const {
+  if (!s.coverageCull || !s.rasterEntry) return EntryScene::Coverage{};
+  return entryOf(walkRegion(s).get()).coverage(camera, kCoverageShift, true);
+}
+
 glm::vec4 Renderer::tracePixel(const Camera& camera, const RenderSettings& s, int x, int y,
-                               std::vector<TraceStep>& steps) const {
+                               std::vector<TraceStep>& steps, const EntryScene::Coverage* raster) const {
   Ray ray = camera.ray(x + 0.5, y + 0.5);
   float back = startDistance(ray);
   Ray walk{ray.origin - back * ray.direction, ray.direction};
@@ -1362,7 +1367,8 @@ glm::vec4 Renderer::tracePixel(const Camera& camera, const RenderSettings& s, in
   const std::shared_ptr<const WalkRegion> region = walkRegion(s);
   // The entry face the frame's raster gives this pixel, so that the trace is the frame's ray.
   if (s.coverageCull && s.rasterEntry && x >= 0 && y >= 0 && x < camera.width() && y < camera.height())
-    out.firstFace = entryOf(region.get()).coverage(camera, kCoverageShift, true).entry(x, y);
+    out.firstFace = raster ? raster->entry(x, y)
+                           : entryOf(region.get()).coverage(camera, kCoverageShift, true).entry(x, y);
   dispatch(walk, back, s, makeView(camera), region.get(), out, st, &steps);
   return overBackground(out.acc, s.background);
 }

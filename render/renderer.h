@@ -130,9 +130,15 @@ class Renderer {
   using Progress = std::function<void(int done, int total)>;
   Frame render(const Camera& camera, const RenderSettings& settings, RenderStats& stats,
                const Progress& progress = nullptr) const;
-  // The colour of one pixel, and every cell its ray crosses.
+  // The colour of one pixel, and every cell its ray crosses. The ray enters where the frame's
+  // would: by the face the frame's raster of entry faces gives the pixel (entryRaster), which
+  // is computed for this one call unless raster (that of the same camera and settings) is
+  // given; a caller that traces many pixels of a frame passes it.
   glm::vec4 tracePixel(const Camera& camera, const RenderSettings& settings, int x, int y,
-                       std::vector<TraceStep>& steps) const;
+                       std::vector<TraceStep>& steps, const EntryScene::Coverage* raster = nullptr) const;
+  // The raster of the entry faces a frame of this camera and settings uses (empty where
+  // render.coverage_cull or render.raster_entry is off).
+  EntryScene::Coverage entryRaster(const Camera& camera, const RenderSettings& settings) const;
 
   // For the chord-length invariant: the ray's total in-mesh length by the walk, and the
   // total length of its chords between the entry and exit faces Embree finds, each chord's

@@ -275,6 +275,33 @@ TEST(Packets, RasterGivesPixelCentresOnEdgesToOneFace) {
   std::printf("[ raster ] grid seen along z: %d centres, %d on another face than Embree's\n", inside, other);
 }
 
+TEST(Packets, TracePixelWithTheFramesRasterIsTheSame) {
+  // A caller tracing many pixels passes the frame's raster once; the trace must be the one
+  // tracePixel makes with its own raster, step for step.
+  RenderFixture fx(torusGrid(12), torusTf(1.0f));
+  RenderSettings s;
+  const Camera cam = test::lookAt({1.3, -1.8, 1.1}, 40, 32, 35.0);
+  const EntryScene::Coverage raster = fx.renderer->entryRaster(cam, s);
+  ASSERT_FALSE(raster.entries.empty());
+  int traced = 0;
+  for (int y = 0; y < 32; y += 3)
+    for (int x = 0; x < 40; x += 3) {
+      std::vector<TraceStep> own, shared;
+      const glm::vec4 a = fx.renderer->tracePixel(cam, s, x, y, own);
+      const glm::vec4 b = fx.renderer->tracePixel(cam, s, x, y, shared, &raster);
+      EXPECT_EQ(0, std::memcmp(&a, &b, sizeof a)) << x << "," << y;
+      ASSERT_EQ(own.size(), shared.size()) << x << "," << y;
+      for (size_t k = 0; k < own.size(); ++k) {
+        EXPECT_EQ(own[k].tet, shared[k].tet);
+        EXPECT_EQ(own[k].tIn, shared[k].tIn);
+      }
+      traced += !own.empty();
+    }
+  EXPECT_GT(traced, 20);
+  s.rasterEntry = false;
+  EXPECT_TRUE(fx.renderer->entryRaster(cam, s).entries.empty());
+}
+
 TEST(Packets, ThickSegmentsAndOpaqueVolumes) {
   // Opacities so high that most segments are too thick for the series (walkStep's general
   // integrator) and rays terminate early, and the longer series in between.
