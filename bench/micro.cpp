@@ -13,6 +13,18 @@
 //   PelLocate/<scene>    point location (PelDetector::locate) one at a time, from each hit's
 //                        tet to four points 4 insphere radii away along +-x and +-y: a
 //                        stencil's walks without a hint, not interleaved.
+//   ExitFace/<scene>     the walk's exit-face test alone (render/walk_kernel.h, as walkStep
+//                        does it): the fourth vertex loaded and projected, the three edge
+//                        tests with the tie rule, the exit face, its neighbour and the crossing
+//                        point, then the ring passed on; along the rays of one in every 8x8
+//                        16x16-pixel tiles of a 1024x1024 frame, in tile order (empty-space
+//                        skipping off), each ray from its logged entries, following the
+//                        neighbours as the walk does. Reported per step; "mismatched" counts exits other than the
+//                        walk's own (its frame's origin is rebuilt from the log; 0 expected).
+//   TableLookup/<scene>  PreIntegrator::segment along the same rays (each segment's scalars
+//                        and length from the log, the TF piece carried from one segment to
+//                        the next as the walk carries it), composited. Reported per segment;
+//                        "one piece" is the share of segments within one piece of the TF.
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 
@@ -27,6 +39,7 @@
 
 #include "cli/scene_setup.h"
 #include "core/error.h"
+#include "render/walk_kernel.h"
 
 namespace photic {
 namespace {
@@ -174,6 +187,128 @@ void PelLocate(benchmark::State& state, const std::string& name) {
       benchmark::Counter(n * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
+// The rays of a sample of a frame's pixels, as tracePixel logs their walks (one-ray walk,
+// empty-space skipping off, so that a chord ends only at the mesh's boundary).
+struct WalkRays {
+  std::unique_ptr<cli::PreparedScene> prepared;
+  std::vector<walk::RayFrame> frames;  // per ray, the walk's frame (origin at its first entry)
+  std::vector<size_t> first;           // per ray, its first step; first.back(): the end
+  std::vector<TraceStep> steps;
+};
+
+const WalkRays& walkRays(const std::string& file) {
+  static std::map<std::string, std::unique_ptr<WalkRays>> cache;
+  std::unique_ptr<WalkRays>& slot = cache[file];
+  if (slot) return *slot;
+  slot = std::make_unique<WalkRays>();
+  WalkRays& W = *slot;
+  // The 16x16 tiles of one in every 8x8 tiles: neighbouring rays walk the same cells in
+  // turn, as the renderer's tiles do (the caches and the branch predictor see what they see
+  // in a frame), on a 64th of the pixels.
+  constexpr int kSize = 1024, kTile = 16, kEvery = 8 * kTile;
+  const SceneDesc scene = parseSceneFile(std::string(PHOTIC_SOURCE_DIR) + "/" + file,
+                                         {"image.width=1024", "image.height=1024", "isosurfaces=[]",
+                                          "render.skip_empty=false", "render.packets=false"});
+  W.prepared = cli::prepareScene(scene);
+  const Camera camera = cli::sceneCamera(scene, W.prepared->mesh);
+  const RenderSettings settings = makeRenderSettings(scene, W.prepared->mesh.normalization);
+  const EntryScene::Coverage raster = W.prepared->renderer->entryRaster(camera, settings);
+  std::vector<TraceStep> log;
+  for (int ty = 0; ty < kSize; ty += kEvery)
+    for (int tx = 0; tx < kSize; tx += kEvery)
+      for (int y = ty; y < ty + kTile; ++y)
+        for (int x = tx; x < tx + kTile; ++x) {
+          log.clear();
+          W.prepared->renderer->tracePixel(camera, settings, x, y, log, &raster);
+          if (log.empty()) continue;
+          // TraceStep's t is measured from the eye: the first entry is at ray.origin + tIn d.
+          const Ray ray = camera.ray(x + 0.5, y + 0.5);
+          W.frames.emplace_back(Ray{ray.origin + log.front().tIn * ray.direction, ray.direction});
+          W.first.push_back(W.steps.size());
+          W.steps.insert(W.steps.end(), log.begin(), log.end());
+        }
+  W.first.push_back(W.steps.size());
+  if (W.frames.empty()) throw Error(file + ": no ray enters the mesh");
+  return W;
+}
+
+void ExitFace(benchmark::State& state, const std::string& file) {
+  const WalkRays& W = walkRays(file);
+  const glm::uvec4* const cells = W.prepared->renderer->cellWords();
+  const glm::vec4* const vertices = W.prepared->renderer->vertexRecords();
+  uint64_t mismatched = 0;
+  float sum = 0.0f;
+  for (auto _ : state) {
+    mismatched = 0;
+    for (size_t ray = 0; ray + 1 < W.first.size(); ++ray) {
+      const walk::RayFrame& frame = W.frames[ray];
+      walk::RayVertex r[3];
+      float e[3];
+      uint32_t tet = 0;
+      int face = 0;
+      bool lost = true;  // the ring from the log: at the ray's start, a re-entry, or a mismatch
+      for (size_t i = W.first[ray]; i < W.first[ray + 1]; ++i) {
+        const TraceStep& logged = W.steps[i];
+        if (lost || logged.reentry || logged.tet != tet) {
+          tet = logged.tet;
+          face = logged.entryFace;
+          walk::enterRing(vertices, frame, cells[Renderer::kCellWords * tet], kFaceVertices[size_t(face)].data(), r, e);
+        }
+        const glm::uvec4 q = cells[Renderer::kCellWords * tet];
+        const walk::RayVertex v = walk::loadVertex(vertices, frame, q[face]);
+        float d[3], wt[3], tOut, sOut;
+        int which;
+        walk::exitCase(v, r, d, which);
+        const walk::ExitIndices x = walk::exitIndices(which);
+        const int exit = walk::localIndex(q, r[x.io].id);
+        const uint32_t nb = (&cells[Renderer::kCellWords * tet + 1].x)[exit];
+        walk::crossing(v, r[x.ix], r[x.iy], d[x.ix], -e[x.iy], -d[x.iy], wt, tOut, sOut);
+        sum += tOut;
+        lost = exit != logged.exitFace || nb == kBoundary;
+        mismatched += exit != logged.exitFace;
+        if (nb == kBoundary) continue;
+        walk::passFace(r, e, d, v, x);
+        tet = codeTet(nb);
+        face = int(codeFace(nb));
+      }
+    }
+  }
+  benchmark::DoNotOptimize(sum);
+  const double n = double(state.iterations()) * double(W.steps.size());
+  state.SetItemsProcessed(int64_t(n));
+  state.counters["rays"] = double(W.frames.size());
+  state.counters["steps"] = double(W.steps.size());
+  state.counters["mismatched"] = double(mismatched);
+  state.counters["ns/step"] = benchmark::Counter(n * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
+void TableLookup(benchmark::State& state, const std::string& file) {
+  const WalkRays& W = walkRays(file);
+  const PreIntegrator& pre = *W.prepared->pre;
+  uint64_t onePiece = 0;
+  for (const TraceStep& s : W.steps) onePiece += pre.pieceOf(s.sIn) == pre.pieceOf(s.sOut);
+  float sum = 0.0f;
+  for (auto _ : state) {
+    for (size_t ray = 0; ray + 1 < W.first.size(); ++ray) {
+      glm::vec4 acc(0.0f);
+      int piece = -1;
+      for (size_t i = W.first[ray]; i < W.first[ray + 1]; ++i) {
+        const TraceStep& s = W.steps[i];
+        if (s.reentry) piece = -1;  // as the walk does after a gap
+        acc += (1.0f - acc.a) * pre.segment(s.sIn, s.sOut, s.tOut - s.tIn, piece);
+      }
+      sum += acc.r + acc.a;
+    }
+  }
+  benchmark::DoNotOptimize(sum);
+  const double n = double(state.iterations()) * double(W.steps.size());
+  state.SetItemsProcessed(int64_t(n));
+  state.counters["segments"] = double(W.steps.size());
+  state.counters["one piece"] = double(onePiece) / double(W.steps.size());
+  state.counters["ns/segment"] =
+      benchmark::Counter(n * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
 }  // namespace
 }  // namespace photic
 
@@ -185,6 +320,14 @@ int main(int argc, char** argv) {
                                  std::string(scene))
         ->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark((std::string("PelLocate/") + scene).c_str(), PelLocate, std::string(scene))
+        ->Unit(benchmark::kMillisecond);
+  }
+  for (const char* file : {"bench/torus64.json", "datasets/scenes/torso.json", "datasets/scenes/oxygen_post.json"}) {
+    std::string name = file;
+    name = name.substr(name.rfind('/') + 1);
+    name = name.substr(0, name.size() - 5);
+    benchmark::RegisterBenchmark(("ExitFace/" + name).c_str(), ExitFace, std::string(file))->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(("TableLookup/" + name).c_str(), TableLookup, std::string(file))
         ->Unit(benchmark::kMillisecond);
   }
   benchmark::Initialize(&argc, argv);

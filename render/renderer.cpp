@@ -15,6 +15,7 @@
 
 #include "core/error.h"
 #include "core/timer.h"
+#include "render/walk_kernel.h"
 
 // The walk is compiled for the x86-64 baseline and for x86-64-v3 (AVX2) and -v4 (AVX-512),
 // and the loader picks the one the CPU runs (an ifunc): the same binary everywhere, 4-5 %
@@ -29,6 +30,12 @@
 #endif
 
 namespace photic {
+
+using walk::crossing;
+using walk::loadVertex;
+using walk::localIndex;
+using walk::RayFrame;
+using walk::RayVertex;
 
 void RenderStats::add(const RenderStats& o) {
   rays += o.rays;
@@ -74,72 +81,6 @@ namespace {
 constexpr int kCoverageShift = 2;
 constexpr float kCoverageSlack = 1e-4f;
 
-// The ray's frame: u, v span the plane the vertices are projected to, d = u x v.
-struct RayFrame {
-  glm::vec3 o, u, v, d;
-  RayFrame() = default;
-  explicit RayFrame(const Ray& r) : o(r.origin), d(r.direction) {
-    glm::vec3 a = std::abs(d.x) < 0.57f ? glm::vec3(1, 0, 0) : (std::abs(d.y) < 0.57f ? glm::vec3(0, 1, 0) : glm::vec3(0, 0, 1));
-    u = glm::normalize(glm::cross(a, d));
-    v = glm::cross(d, u);
-  }
-  glm::vec3 project(const glm::vec3& p) const {
-    glm::vec3 a = p - o;
-    return {glm::dot(a, u), glm::dot(a, v), glm::dot(a, d)};
-  }
-};
-
-struct Edge {
-  float value;    // signed for the edge's direction
-  bool positive;  // the side, with ties broken by the global index order
-};
-
-// The side of edge (a -> b) the ray passes, computed identically by every tet that has the
-// edge: always from the lower global index to the higher, ties counted positive for that
-// order. Written with selects rather than branches: the order is random along a ray.
-inline Edge edgeSide(uint32_t ga, const glm::vec3& pa, uint32_t gb, const glm::vec3& pb) {
-  const bool ordered = ga < gb;
-  const glm::vec3& lo = ordered ? pa : pb;
-  const glm::vec3& hi = ordered ? pb : pa;
-  const float e = lo.x * hi.y - lo.y * hi.x;
-  const bool canonicalPositive = e >= 0.0f;
-  return {ordered ? e : -e, ordered == canonicalPositive};
-}
-
-// A vertex in the ray frame: global id, projection (x, y, depth z) and scalar.
-struct RayVertex {
-  uint32_t id;
-  glm::vec3 p;
-  float s;
-};
-
-inline RayVertex loadVertex(const glm::vec4* vertices, const RayFrame& frame, uint32_t id) {
-  const glm::vec4 p = vertices[id];
-  return RayVertex{id, frame.project(glm::vec3(p)), p.w};
-}
-
-inline Edge side(const RayVertex& a, const RayVertex& b) { return edgeSide(a.id, a.p, b.id, b.p); }
-
-// Where the ray crosses triangle (a, b, c), from the edge values of its three edges
-// (oriented so that the crossing has them positive): barycentric weights, depth, scalar.
-inline void crossing(const RayVertex& a, const RayVertex& b, const RayVertex& c, float eab, float ebc, float eca,
-                     float w[3], float& t, float& sv) {
-  w[0] = std::max(ebc, 0.0f);
-  w[1] = std::max(eca, 0.0f);
-  w[2] = std::max(eab, 0.0f);
-  float sum = w[0] + w[1] + w[2];
-  if (!(sum > 0.0f)) {
-    w[0] = w[1] = w[2] = 1.0f / 3.0f;
-  } else {
-    float inv = 1.0f / sum;
-    w[0] *= inv;
-    w[1] *= inv;
-    w[2] *= inv;
-  }
-  t = w[0] * a.p.z + w[1] * b.p.z + w[2] * c.p.z;
-  sv = w[0] * a.s + w[1] * b.s + w[2] * c.s;
-}
-
 // Barycentric point on a face by global vertex ids (for the normal at isosurface hits).
 struct FacePoint {
   uint32_t g[3];
@@ -151,8 +92,6 @@ struct FacePoint {
     for (int k = 0; k < 3; ++k) w[k] = wf[k];
   }
 };
-
-inline int localIndex(const glm::uvec4& q, uint32_t id) { return q[0] == id ? 0 : q[1] == id ? 1 : q[2] == id ? 2 : 3; }
 
 glm::vec3 shade(const RenderSettings& s, const IsoSpec& iso, glm::vec3 n, const glm::vec3& x, const glm::vec3& d) {
   if (glm::dot(n, d) > 0.0f) n = -n;  // two-sided: the side facing the viewer
@@ -327,10 +266,7 @@ struct Renderer::Walk {
 
 template <bool kIso>
 [[gnu::always_inline]] inline void Renderer::enterFace(Walk& w) const {
-  const glm::uvec4 q = cells_[w.tet].vertex;
-  const auto& fv = kFaceVertices[w.entryFace];
-  for (int k = 0; k < 3; ++k) w.r[k] = loadVertex(vertices_.data(), w.frame, q[fv[k]]);
-  for (int k = 0; k < 3; ++k) w.e[k] = side(w.r[k], w.r[(k + 1) % 3]).value;
+  walk::enterRing(vertices_.data(), w.frame, cells_[w.tet].vertex, kFaceVertices[w.entryFace].data(), w.r, w.e);
   // Entering: the outward edges are negative; their negatives weigh the entry point.
   float wt[3];
   crossing(w.r[0], w.r[1], w.r[2], -w.e[0], -w.e[1], -w.e[2], wt, w.tIn, w.sIn);
@@ -380,40 +316,12 @@ template <bool kVolume, bool kIso, bool kLog, bool kChords>
   const WalkCell& cell = cells_[w.tet];
   const glm::uvec4 q = cell.vertex;
   const RayVertex v = loadVertex(vertices_.data(), w.frame, q[w.entryFace]);
-  // d[k] = D(v -> r[k]); its side is positive when the canonical edge (lower global index
-  // first) has a value >= 0: for v first, d >= 0; for r[k] first, not -d >= 0.
+  // The exit face (v, x, y), outward, x = r[ix], y = r[iy], and the ring vertex it lacks
+  // r[io]. The vertex and face selections below branch, as exitCase does: see there.
   float d[3];
-  int signs = 0;
-  for (int k = 0; k < 3; ++k) {
-    d[k] = v.p.x * r[k].p.y - v.p.y * r[k].p.x;
-    const bool positive = v.id < r[k].id ? d[k] >= 0.0f : !(d[k] <= 0.0f);
-    signs |= int(positive) << k;
-  }
-  // Exit face (v, x, y), outward, x = r[which+1], y = r[which], and the ring vertex it lacks
-  // r[which+2] (indices mod 3), chosen by the three signs with a branch (a jump table), not
-  // a table lookup: neighbouring rays of a tile cross the same cells in the same order, so
-  // the branch predictor learns the path, and a predicted exit face lets the next cell's
-  // loads start before this cell's products are done (the lookup made them wait: 16 %
-  // slower, docs/performance.md). Likewise the vertex and face selections below branch.
-  //   case 0: (v, r1, r0) when v->r1 positive and v->r0 not;
-  //   case 1: (v, r2, r1) when v->r2 positive and v->r1 not;
-  //   case 2: (v, r0, r2) when v->r0 positive and v->r2 not.
   int which;
-  switch (signs) {
-    case 2: case 6: which = 0; break;
-    case 4: case 5: which = 1; break;
-    case 1: case 3: which = 2; break;
-    default: which = -1;
-  }
-  if (which < 0) {
-    // All three on one side: a ray exactly through a vertex or along an edge, where the
-    // tie rule cannot decide. Take the face the ray passes most inside of.
-    ++w.ambiguous;
-    const float sb = std::min(d[1], -d[0]), sc = std::min(d[2], -d[1]), sa = std::min(d[0], -d[2]);
-    which = (sb >= sc && sb >= sa) ? 0 : (sc >= sa ? 1 : 2);
-  }
-  static constexpr int8_t kNext[3] = {1, 2, 0}, kPrev[3] = {2, 0, 1};
-  const int ix = kNext[which], iy = which, io = kPrev[which];
+  if (!walk::exitCase(v, r, d, which)) ++w.ambiguous;
+  const auto [ix, iy, io] = walk::exitIndices(which);
   const int exitFace = localIndex(q, r[io].id);
   const uint32_t code = faceCode(w.tet, static_cast<uint32_t>(exitFace));
   const uint32_t nb = cell.neighbor[exitFace];
@@ -509,13 +417,9 @@ template <bool kVolume, bool kIso, bool kLog, bool kChords>
     w.reentry = true;
     return true;
   }
-  // The same face seen from the neighbour points the other way: (v, y, x), which is the
-  // ring with r[io] replaced by v. Its edges: v->y is d[iy], y->x is e[iy] (kept), x->v is -d[ix].
   w.tet = codeTet(nb);
   w.entryFace = static_cast<int>(codeFace(nb));
-  e[io] = d[iy];
-  e[ix] = -d[ix];
-  r[io] = v;
+  walk::passFace(r, e, d, v, walk::ExitIndices{ix, iy, io});
   w.tIn = tOut;
   w.sIn = sOut;
   if constexpr (kIso) w.pIn = pOut;

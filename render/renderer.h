@@ -178,6 +178,13 @@ class Renderer {
   // the walk regions kept (their bits and Embree scenes).
   uint64_t ownBytes() const;
   const TetMesh& mesh() const { return mesh_; }
+  // The walk's records, for the readers outside the walk (the line test's point location, the
+  // walk region's Embree scene, photic_micro): per tet two uvec4 words, its vertex ids and the
+  // neighbour codes across its faces (mesh.tets[t] and mesh.neighbors[4t..4t+3]); per vertex
+  // (position, scalar).
+  static constexpr size_t kCellWords = 2;
+  const glm::uvec4* cellWords() const { return reinterpret_cast<const glm::uvec4*>(cells_.data()); }
+  const glm::vec4* vertexRecords() const { return vertices_.data(); }
 
  private:
   struct PixelOut;
@@ -249,13 +256,9 @@ class Renderer {
     glm::uvec4 vertex;
     glm::uvec4 neighbor;
   };
-  // The records as uvec4 words, two per tet (vertex ids, then neighbour codes), for the readers
-  // outside the walk: the line test's point location and the walk region's Embree scene.
-  static constexpr size_t kCellWords = 2;
   static std::vector<glm::vec4> walkVertices(const TetMesh& mesh, const std::vector<float>& scalar);
   // Throws where the mesh has released its topology.
   static std::vector<WalkCell> walkCells(const TetMesh& mesh);
-  const glm::uvec4* cellWords() const { return reinterpret_cast<const glm::uvec4*>(cells_.data()); }
 
   const TetMesh& mesh_;
   const std::vector<float>& scalar_;
