@@ -1,11 +1,9 @@
 #include "render/contact_sheet.h"
 
-#include <OpenImageIO/imagebuf.h>
-#include <OpenImageIO/imagebufalgo.h>
-
 #include <algorithm>
 
 #include "core/error.h"
+#include "render/image_backend.h"
 #include "render/image_output.h"
 
 namespace photic {
@@ -78,16 +76,17 @@ std::string writeContactSheet(const std::string& path, const std::vector<SheetTi
   }
   // No half-labelled sheet: when a label cannot be drawn, all are left off.
   const std::vector<glm::vec4> bare = sheet;
-  OIIO::ImageBuf buf(OIIO::ImageSpec(W, H, 4, OIIO::TypeDesc::FLOAT), sheet.data());  // draws into sheet
+  const ImageBackend& backend = imageBackend();
   const float black[4] = {0, 0, 0, 1};
   std::string textError;
   for (size_t k = 0; k < tiles.size() && textError.empty(); ++k)
     for (size_t l = 0; l < tiles[k].label.size() && textError.empty(); ++l) {
       const int x = int(k) % columns * tileW + pad;
       const int baseline = int(k) / columns * tileH + 2 * pad + cellH + int(l) * lineH + fontSize;
-      if (!OIIO::ImageBufAlgo::render_text(buf, x, baseline, tiles[k].label[l], fontSize, "DejaVuSans", black)) {
-        const std::string why = buf.geterror();
-        textError = "cannot draw the labels (" + (why.empty() ? std::string("font DejaVuSans not found") : why) + ")";
+      const std::string why = backend.drawText(&sheet.data()->x, W, H, x, baseline, tiles[k].label[l], fontSize,
+                                               "DejaVuSans", black);
+      if (!why.empty()) {
+        textError = "cannot draw the labels (" + why + ")";
         sheet = bare;
       }
     }

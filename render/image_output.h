@@ -1,5 +1,5 @@
 #pragma once
-// Writing frames through OpenImageIO, atomically (temporary name, then rename).
+// Writing frames through OpenImageIO (render/image_backend.h), atomically (temporary name, then rename).
 //
 // PNG and other 8-bit formats: RGBA, the colour values written as they were computed
 // (transfer-function and isosurface colours are display, i.e. sRGB-encoded, values) and
@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "render/image_backend.h"
 #include "render/renderer.h"
 
 namespace photic {
@@ -34,13 +35,7 @@ void writeFrame(const std::string& path, const Frame& frame, const ImageMetadata
 // for images that are not renders (line images, difference images) but go through writeFrame.
 Frame colorFrame(int width, int height, std::vector<glm::vec4> color);
 
-// An RGBA float image read back (for tests and `photic compare`); InputError if unreadable.
-struct ImageData {
-  int width = 0, height = 0, channels = 0;
-  std::vector<std::string> channelNames;
-  std::vector<float> pixels;  // interleaved, width * height * channels
-  std::string sceneJson;      // "photic:scene" metadata, if present
-};
+// An image read back (ImageData, for tests and `photic compare`); InputError if unreadable.
 ImageData readImage(const std::string& path);
 
 }  // namespace photic

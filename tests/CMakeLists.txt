@@ -8,7 +8,8 @@ target_compile_definitions(photic_tests PRIVATE
   PHOTIC_DATASETS_DIR="${PHOTIC_DATASETS_DIR}"
   PHOTIC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
   PHOTIC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  PHOTIC_BINARY="$<TARGET_FILE:photic>")
+  PHOTIC_BINARY="$<TARGET_FILE:photic>"
+  PHOTIC_IMAGE_MODULE_FOR_TESTS="$<TARGET_FILE:photic_oiio>")
 add_dependencies(photic_tests photic)
 gtest_discover_tests(photic_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 # The MPI sweep tests (SweepMpi.* in tests/cli/sweep_cli_test.cpp) need photic built with MPI,

@@ -21,6 +21,27 @@ const char* kSmallScene = R"({
   "image": {"width": 40, "height": 30}
 })";
 
+TEST(RenderCli, ImageModuleLoadsOnlyForImagesAndFailsClearly) {
+  // OpenImageIO is a module opened on first use (render/image_backend.h): a run that writes
+  // no image never opens it, and one that cannot find it says so and leaves no file.
+  std::string dir = test::tempDir("render_cli_module");
+  std::string scene = writeScene(dir, kSmallScene);
+  const std::string missing = "PHOTIC_IMAGE_MODULE=" + dir + "/no_such_module.so ";
+  auto r = test::runCommand(missing + test::photicBinary() + " --version");
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  r = test::runCommand(missing + test::photicBinary() + " render -q " + scene + " -o " + dir + "/a.png");
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find("cannot load photic's image module (OpenImageIO): " + dir + "/no_such_module.so: not found"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(std::ifstream(dir + "/a.png").good());
+  // Named explicitly, the built module is the one used.
+  r = test::runCommand("PHOTIC_IMAGE_MODULE=" + std::string(PHOTIC_IMAGE_MODULE_FOR_TESTS) + " " +
+                       test::photicBinary() + " render -q " + scene + " -o " + dir + "/b.png");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_EQ(readImage(dir + "/b.png").width, 40);
+}
+
 TEST(RenderCli, WritesPngAndExrWithLayersAndMetadata) {
   std::string dir = test::tempDir("render_cli");
   std::string scene = writeScene(dir, kSmallScene);
