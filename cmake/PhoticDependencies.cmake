@@ -6,8 +6,10 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
-# OpenImageIO's CMake config drags OpenCV's include dirs in; pkg-config does not.
+# OpenImageIO's CMake config drags OpenCV's include dirs in; pkg-config does not. It is linked
+# only into the image module (render/image_backend.h); PNGs are written with libpng itself.
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+find_package(PNG REQUIRED)
 
 find_path(TETGEN_INCLUDE_DIR tetgen.h REQUIRED)
 find_library(TETGEN_LIBRARY tet REQUIRED)

@@ -10,6 +10,7 @@
 #include "core/file_io.h"
 #include "core/version.h"
 #include "render/image_backend.h"
+#include "render/png_writer.h"
 
 namespace photic {
 
@@ -71,7 +72,9 @@ void writeFrame(const std::string& path, const Frame& frame, const ImageMetadata
         bytes[i * 4 + c] = static_cast<uint8_t>(std::lround(std::clamp(frame.color[i][c], 0.0f, 1.0f) * 255.0f));
     image.bytes = bytes.data();
   }
-  const std::string err = imageBackend().write(image);
+  // PNG, the usual output, without the image module (render/png_writer.h).
+  const std::string err = ext == ".png" ? writePngRgba8(image.path, W, H, image.bytes, image.attributes)
+                                        : imageBackend().write(image);
   if (!err.empty()) {
     std::remove(temp.string().c_str());
     throw InputError(path + ": cannot write image: " + err);

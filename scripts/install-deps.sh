@@ -3,7 +3,7 @@
 set -euo pipefail
 packages=(
   g++ cmake make pkg-config python3
-  libtet1.5-dev libcgal-dev libembree-dev libglm-dev libopenimageio-dev libtbb-dev
+  libtet1.5-dev libcgal-dev libembree-dev libglm-dev libopenimageio-dev libpng-dev libtbb-dev
   nlohmann-json3-dev libcli11-dev zlib1g-dev libgtest-dev libgmock-dev libbenchmark-dev
   fonts-dejavu-core
   libopenmpi-dev openmpi-bin

@@ -25,9 +25,10 @@ std::string writeImage(const ImageWrite& w) {
   spec.z_channel = w.zChannel;
   for (const auto& [k, v] : w.attributes) spec.attribute(k, v);
   bool ok = out->open(w.path, spec);
-  if (ok)
+  if (ok) {
     ok = w.isFloat ? out->write_image(OIIO::TypeDesc::FLOAT, w.floats) : out->write_image(OIIO::TypeDesc::UINT8, w.bytes);
-  ok = out->close() && ok;
+    ok = out->close() && ok;
+  }
   return ok ? std::string() : out->geterror();
 }
 

@@ -23,23 +23,30 @@ const char* kSmallScene = R"({
 
 TEST(RenderCli, ImageModuleLoadsOnlyForImagesAndFailsClearly) {
   // OpenImageIO is a module opened on first use (render/image_backend.h): a run that writes
-  // no image never opens it, and one that cannot find it says so and leaves no file.
+  // no image, or a PNG (libpng, render/png_writer.h), never opens it; one that needs it and
+  // cannot find it says so and leaves no file.
   std::string dir = test::tempDir("render_cli_module");
   std::string scene = writeScene(dir, kSmallScene);
   const std::string missing = "PHOTIC_IMAGE_MODULE=" + dir + "/no_such_module.so ";
   auto r = test::runCommand(missing + test::photicBinary() + " --version");
   EXPECT_EQ(r.exitCode, 0) << r.err;
   r = test::runCommand(missing + test::photicBinary() + " render -q " + scene + " -o " + dir + "/a.png");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const ImageData png = readImage(dir + "/a.png");  // through the module: OpenImageIO reads it
+  EXPECT_EQ(png.width, 40);
+  EXPECT_EQ(png.channels, 4);
+  EXPECT_NE(png.sceneJson.find("\"isosurfaces\""), std::string::npos);
+  r = test::runCommand(missing + test::photicBinary() + " render -q " + scene + " -o " + dir + "/a.exr");
   EXPECT_EQ(r.exitCode, 1);
   EXPECT_NE(r.err.find("cannot load photic's image module (OpenImageIO): " + dir + "/no_such_module.so: not found"),
             std::string::npos)
       << r.err;
-  EXPECT_FALSE(std::ifstream(dir + "/a.png").good());
+  EXPECT_FALSE(std::ifstream(dir + "/a.exr").good());
   // Named explicitly, the built module is the one used.
   r = test::runCommand("PHOTIC_IMAGE_MODULE=" + std::string(PHOTIC_IMAGE_MODULE_FOR_TESTS) + " " +
-                       test::photicBinary() + " render -q " + scene + " -o " + dir + "/b.png");
+                       test::photicBinary() + " render -q " + scene + " -o " + dir + "/b.exr");
   ASSERT_EQ(r.exitCode, 0) << r.err;
-  EXPECT_EQ(readImage(dir + "/b.png").width, 40);
+  EXPECT_EQ(readImage(dir + "/b.exr").channels, 9);
 }
 
 TEST(RenderCli, WritesPngAndExrWithLayersAndMetadata) {
