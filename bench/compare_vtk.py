@@ -425,6 +425,15 @@ def photic_runs(photic, scene, vtu, size, png, runs, sets=()):
     return out
 
 
+def photic_warm(photic, scene, vtu, size, runs):
+    """Frames after the first in one process (photic bench: 1 untimed frame, then runs), as
+    VTK's re-renders are: the render times."""
+    cmd = [photic, "bench", scene, "--set", f"mesh.file={vtu}", "--size", size, "--runs", str(runs),
+           "--warmup", "1", "--json"]
+    r = run(cmd)
+    return json.loads(r.stdout)["variants"][0]["render"]["runs"]
+
+
 def med(xs):
     return statistics.median(xs) if xs else None
 
@@ -527,8 +536,10 @@ def main():
         for v, runs in photic_variants(""):
             extra[v] = {"runs": runs}
         pr = extra.pop("volume")["runs"]
+        print(f"[{name}] photic bench (1 + {a.runs} frames in one process)", flush=True)
+        warm = photic_warm(photic, scene_path, vtu, size, a.runs)
         entry = {"scene": name, "scene_file": os.path.relpath(scene_path, REPO), "mesh": vtu, "size": size,
-                 "loadavg_1min": [load0], "photic": {"runs": pr}, "photic_variants": extra, "vtk": {}}
+                 "loadavg_1min": [load0], "photic": {"runs": pr, "warm_s": warm}, "photic_variants": extra, "vtk": {}}
         for m in mappers:
             vpng = os.path.join(a.out, f"{name}_{m}.png")
             print(f"[{name}] VTK {MAPPER_NAMES[m]} (1 + {a.runs} frames)", flush=True)
@@ -548,6 +559,8 @@ def main():
         # photic once more after VTK, so that its median brackets the VTK runs in time.
         for v, runs in photic_variants(" (after VTK)"):
             (entry["photic"] if v == "volume" else extra[v])["runs_after_vtk"] = runs
+        print(f"[{name}] photic bench (after VTK)", flush=True)
+        entry["photic"]["warm_s"] += photic_warm(photic, scene_path, vtu, size, a.runs)
         entry["loadavg_1min"].append(os.getloadavg()[0])
         if entry.get("tets") is None:
             info = json.loads(run([photic, "info", vtu, "--json"]).stdout)
@@ -580,6 +593,7 @@ def summarize(entry):
         "total_s": med([r["times"]["total"] for r in allp]),
         "wall_s": med([r["wall_s"] for r in allp]), "threads": allp[0]["threads"]})
     ph = entry["photic"]
+    ph["warm_median_s"] = med(ph.get("warm_s", []))  # results of older runs have none
     for v in entry.get("photic_variants", {}).values():
         runs = v["runs"] + v.get("runs_after_vtk", [])
         v["render_s"] = med([r["times"]["render"] for r in runs])
@@ -592,6 +606,8 @@ def summarize(entry):
             res["ratio_vs_photic_render"] = res["rerender_median_s"] / ph["render_s"]
             res["ratio_vs_photic_wall"] = res["rerender_median_s"] / ph["wall_s"]
             res["ratio_min_vs_photic_min"] = res["rerender_min_s"] / ph["render_min_s"]
+            if ph["warm_median_s"]:
+                res["ratio_vs_photic_warm"] = res["rerender_median_s"] / ph["warm_median_s"]
 
 
 def format_rows(rows):
@@ -639,6 +655,20 @@ def print_table(results, mappers=None):
     print(format_rows(rows))
     print("\nBest of the runs (minimum re-render time; ratio of minima), less sensitive to other load:")
     print(format_rows(best))
+    warm = [e for e in results["scenes"] if e["photic"].get("warm_median_s")]
+    if warm:
+        print("\nLike for like: photic's frames after the first in one process (photic bench, 2 x runs frames, "
+              "before and after VTK), as VTK's re-renders are; the table above takes the one frame of each "
+              "photic process, its first.")
+        rows = [["scene", "photic first frame", "photic re-render"] + [f"{m}/photic re-render" for m in mappers]]
+        for e in warm:
+            ph = e["photic"]
+            row = [e["scene"], f"{ph['render_s']:.3f} s", f"{ph['warm_median_s']:.3f} s"]
+            for m in mappers:
+                r = e["vtk"].get(m, {})
+                row.append(f"{r['ratio_vs_photic_warm']:.2f}x" if r.get("ratio_vs_photic_warm") else "-")
+            rows.append(row)
+        print(format_rows(rows))
     with_lines = [e for e in results["scenes"] if "lines" in e.get("photic_variants", {})]
     if not with_lines:
         return
