@@ -137,9 +137,12 @@ Camera sceneCamera(const SceneDesc& scene, const TetMesh& mesh) {
 
 RenderSettings frameSettings(const SceneDesc& scene, const TetMesh& mesh, const std::string& output) {
   RenderSettings settings = makeRenderSettings(scene, mesh.normalization);
-  // An EXR carries the strength layers: compute them in full where a line is ruled out early.
-  if (lowerExtension(output) == ".exr")
+  // An EXR carries the hit and strength layers: compute the strength in full where a line is
+  // ruled out early. Other formats store the colour only.
+  const bool exr = lowerExtension(output) == ".exr";
+  if (exr)
     for (IsoSpec& iso : settings.isosurfaces) iso.pel.exactStrength = true;
+  settings.hitLayers = exr;
   return settings;
 }
 

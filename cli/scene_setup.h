@@ -69,7 +69,8 @@ std::string tableKey(const SceneDesc& scene);
 
 // The frame's camera and settings for a scene on a prepared mesh.
 Camera sceneCamera(const SceneDesc& scene, const TetMesh& mesh);
-// The frame's settings; an output with layers (.exr) gets the line strengths in full.
+// The frame's settings; an output with layers (.exr) gets them (RenderSettings::hitLayers)
+// and the line strengths in full, the others the colour only.
 RenderSettings frameSettings(const SceneDesc& scene, const TetMesh& mesh, const std::string& output);
 
 }  // namespace photic::cli

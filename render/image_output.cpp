@@ -59,9 +59,11 @@ void writeFrame(const std::string& path, const Frame& frame, const ImageMetadata
     for (size_t i = 0; i < n; ++i) {
       float* p = &floats[i * nc];
       for (int c = 0; c < 4; ++c) p[c] = frame.color[i][c];
-      p[4] = frame.depth[i];
-      for (int c = 0; c < 3; ++c) p[5 + c] = frame.normal[i][c];
-      p[8] = static_cast<float>(frame.isoId[i]);
+      // A frame rendered without its hit layers (RenderSettings::hitLayers) has no hit.
+      const bool hits = !frame.isoId.empty();
+      p[4] = hits ? frame.depth[i] : std::numeric_limits<float>::infinity();
+      for (int c = 0; c < 3; ++c) p[5 + c] = hits ? frame.normal[i][c] : 0.0f;
+      p[8] = hits ? static_cast<float>(frame.isoId[i]) : -1.0f;
       for (size_t l = 0; l < extraLayers.size(); ++l) p[9 + l] = extraLayers[l].values[i];
     }
     image.floats = floats.data();

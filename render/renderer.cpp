@@ -1048,7 +1048,7 @@ glm::vec4 Renderer::overBackground(const glm::vec4& acc, const glm::vec4& bg) {
 
 void Renderer::writePixel(Frame& frame, size_t i, const PixelOut& out, const glm::vec4& bg) const {
   frame.color[i] = overBackground(out.acc, bg);
-  if (out.iso >= 0) {
+  if (out.iso >= 0 && !frame.isoId.empty()) {
     frame.depth[i] = out.depth / static_cast<float>(mesh_.normalization.scale);
     frame.normal[i] = out.normal;
     frame.isoId[i] = out.iso;
@@ -1083,10 +1083,12 @@ Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStat
         layer(frame.color, n, overBackground(glm::vec4(0.0f), bg));
       },
       [&] {
-        layer(frame.depth, n, float(INFINITY));
-        layer(frame.normal, n, glm::vec3(0.0f));
-        layer(frame.isoId, n, int32_t(-1));
-        if (lines) {
+        if (s.hitLayers) {
+          layer(frame.depth, n, float(INFINITY));
+          layer(frame.normal, n, glm::vec3(0.0f));
+          layer(frame.isoId, n, int32_t(-1));
+        }
+        if (lines && s.hitLayers) {
           layer(frame.lineMask, n, uint8_t(0));
           layer(frame.lineStrength, n, float(NAN));
           layer(frame.lineScaled, n, float(NAN));

@@ -68,6 +68,11 @@ struct RenderSettings {
   // entry (the same faces but where a pixel centre lies on an edge, and entry points within
   // float rounding of these).
   bool rasterEntry = true;
+  // The Frame's layers besides the colour: depth, normal and isoId of the first isosurface
+  // hit, and the line layers. Off, they stay empty: for outputs that do not store them (all
+  // but EXR), 20 of a frame's 36 bytes per pixel (29 of 45 with lines) that a first frame in
+  // a process would otherwise fault in (docs/performance.md).
+  bool hitLayers = true;
   // Whether the volume is integrated: the lines style draws only lines on the paper.
   bool drawsVolume() const { return volume && style != RenderStyle::Lines; }
 };

@@ -120,6 +120,34 @@ TEST(Renderer, OutputIndependentOfThreadCount) {
   }
 }
 
+
+TEST(Renderer, WithoutHitLayersTheSameColours) {
+  // RenderSettings::hitLayers off (outputs that store the colour only): the same colours, bit
+  // for bit, in both walks, and no other layer; with lines on too.
+  TransferFunction tf({TfPoint{0.0f, {1, 0, 0}, 0.5f}, TfPoint{0.8f, {0, 1, 0}, 4.0f}, TfPoint{1.8f, {0, 0, 1}, 1.0f}});
+  RenderFixture fx(test::gridMesh(12, GridSplit::Five, "d", [](const glm::dvec3& p) { return glm::length(p); }), tf);
+  Camera cam = test::lookAt({1.2, -1.9, 1.0}, 64, 48, 35.0);
+  for (bool packets : {true, false})
+    for (bool lines : {false, true}) {
+      RenderSettings s;
+      s.packets = packets;
+      s.isosurfaces = {IsoSpec{0.7f, glm::vec3(0.9f), 0.6f, {}}};
+      s.isosurfaces[0].pel.enabled = lines;
+      s.lights = {LightSpec{}};
+      RenderStats a, b;
+      const Frame full = fx.renderer->render(cam, s, a);
+      s.hitLayers = false;
+      const Frame bare = fx.renderer->render(cam, s, b);
+      ASSERT_EQ(full.color.size(), bare.color.size());
+      EXPECT_EQ(0, std::memcmp(full.color.data(), bare.color.data(), full.color.size() * 16));
+      EXPECT_EQ(a.isoHits, b.isoHits);
+      EXPECT_GT(a.isoHits, 0u);
+      EXPECT_EQ(full.isoId.size(), full.color.size());
+      EXPECT_TRUE(bare.depth.empty() && bare.normal.empty() && bare.isoId.empty() && bare.lineMask.empty() &&
+                  bare.lineStrength.empty() && bare.lineScaled.empty());
+      EXPECT_EQ(full.lineMask.empty(), !lines);
+    }
+}
 // Empty-space skipping: the tets whose range lies where the TF is transparent and holds no
 // isovalue add nothing, so jumping over them (Embree from the walked part's boundary) gives the
 // same picture to float rounding, with fewer cell steps; also from an eye inside the mesh,
