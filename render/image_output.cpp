@@ -10,7 +10,7 @@
 #include "core/file_io.h"
 #include "core/version.h"
 #include "render/image_backend.h"
-#include "render/png_writer.h"
+#include "render/png_io.h"
 
 namespace photic {
 
@@ -74,7 +74,7 @@ void writeFrame(const std::string& path, const Frame& frame, const ImageMetadata
         bytes[i * 4 + c] = static_cast<uint8_t>(std::lround(std::clamp(frame.color[i][c], 0.0f, 1.0f) * 255.0f));
     image.bytes = bytes.data();
   }
-  // PNG, the usual output, without the image module (render/png_writer.h).
+  // PNG, the usual output, without the image module (render/png_io.h).
   const std::string err = ext == ".png" ? writePngRgba8(image.path, W, H, image.bytes, image.attributes)
                                         : imageBackend().write(image);
   if (!err.empty()) {
@@ -104,7 +104,14 @@ Frame colorFrame(int width, int height, std::vector<glm::vec4> color) {
 
 ImageData readImage(const std::string& path) {
   ImageData img;
-  const std::string err = imageBackend().read(path, img);
+  // PNGs (by their signature) without the image module, unless translucent (render/png_io.h).
+  bool translucent = true;
+  std::string err;
+  if (isPngFile(path)) err = readPng(path, img, &translucent);
+  if (translucent && err.empty()) {
+    img = ImageData{};
+    err = imageBackend().read(path, img);
+  }
   if (!err.empty()) throw InputError(path + ": cannot read image: " + err);
   return img;
 }

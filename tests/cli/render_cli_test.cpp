@@ -23,7 +23,7 @@ const char* kSmallScene = R"({
 
 TEST(RenderCli, ImageModuleLoadsOnlyForImagesAndFailsClearly) {
   // OpenImageIO is a module opened on first use (render/image_backend.h): a run that writes
-  // no image, or a PNG (libpng, render/png_writer.h), never opens it; one that needs it and
+  // no image, or a PNG (libpng, render/png_io.h), never opens it; one that needs it and
   // cannot find it says so and leaves no file.
   std::string dir = test::tempDir("render_cli_module");
   std::string scene = writeScene(dir, kSmallScene);
