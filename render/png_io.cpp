@@ -114,7 +114,9 @@ std::string readPng(const std::string& path, ImageData& img, bool* translucent) 
   ErrorText error;
   const bool ok = readRows(file, pixels, rows, width, height, channels, depth, scene, error);
   std::fclose(file);
-  if (!ok) return error.text;
+  // libpng says "Read Error" when the data stops short.
+  if (!ok) return std::strcmp(error.text, "Read Error") == 0 ? std::string("the PNG data ends early (a truncated file?)")
+                                                              : "PNG: " + std::string(error.text);
   if (channels < 1 || channels > 4 || (depth != 8 && depth != 16)) return "unsupported PNG layout";
   img.width = width;
   img.height = height;
