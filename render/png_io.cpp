@@ -88,7 +88,9 @@ bool readRows(std::FILE* file, std::vector<uint8_t>& pixels, std::vector<png_byt
   int count = 0;
   png_get_text(png, info, &text, &count);
   for (int i = 0; i < count; ++i)
-    if (std::strcmp(text[i].key, "photic:scene") == 0) scene.assign(text[i].text, text[i].text_length);
+    if (std::strcmp(text[i].key, "photic:scene") == 0)  // tEXt and zTXt give text_length, iTXt itxt_length
+      scene.assign(text[i].text, text[i].compression >= PNG_ITXT_COMPRESSION_NONE ? text[i].itxt_length
+                                                                                 : text[i].text_length);
   png_destroy_read_struct(&png, &info, nullptr);
   return true;
 }
