@@ -1,8 +1,9 @@
 // photic_profile_frame scene.json [WxH] [frames] [threads]: renders a scene's frame(s) on one
 // thread (or on as many as given, for ThreadSanitizer builds) and prints the counts and
-// times, for valgrind --tool=callgrind (the photic binary itself cannot run under valgrind
-// here: OpenImageIO pulls in libhwy, whose start-up uses rdtscp, which valgrind 3.19 does not
-// decode; this program links no image output).
+// times, for valgrind --tool=callgrind, with no image output at all (the photic binary runs
+// under valgrind too when it writes PNG, which needs no OpenImageIO; once it loads the image
+// module, OpenImageIO pulls in libhwy, whose start-up uses rdtscp, which valgrind 3.19 does not
+// decode).
 #include <tbb/global_control.h>
 
 #include <algorithm>
