@@ -17,20 +17,22 @@ namespace photic {
 void writeFrame(const std::string& path, const Frame& frame, const ImageMetadata& metadata,
                 const std::vector<ImageLayer>& extraLayersIn) {
   namespace fs = std::filesystem;
-  std::vector<ImageLayer> extraLayers;
-  if (!frame.lineMask.empty()) {
-    ImageLayer mask{"pel.mask", std::vector<float>(frame.lineMask.begin(), frame.lineMask.end())};
-    extraLayers.push_back(std::move(mask));
-    extraLayers.push_back(ImageLayer{"pel.strength", frame.lineStrength});
-    extraLayers.push_back(ImageLayer{"pel.scaled", frame.lineScaled});
-  }
-  extraLayers.insert(extraLayers.end(), extraLayersIn.begin(), extraLayersIn.end());
   const std::string ext = lowerExtension(path);
   if (ext.empty()) throw InputError(path + ": the output needs an extension (.png, .exr, .tif, ...)");
   fs::path target(path);
   // The format comes from the extension: keep it on the temporary name.
   fs::path temp = target.parent_path() / ("." + target.stem().string() + ".tmp" + std::to_string(::getpid()) + ext);
   const bool isFloat = ext == ".exr";
+  // The layers beyond the colour: EXR only.
+  std::vector<ImageLayer> extraLayers;
+  if (isFloat) {
+    if (!frame.lineMask.empty()) {
+      extraLayers.push_back(ImageLayer{"pel.mask", std::vector<float>(frame.lineMask.begin(), frame.lineMask.end())});
+      extraLayers.push_back(ImageLayer{"pel.strength", frame.lineStrength});
+      extraLayers.push_back(ImageLayer{"pel.scaled", frame.lineScaled});
+    }
+    extraLayers.insert(extraLayers.end(), extraLayersIn.begin(), extraLayersIn.end());
+  }
   const int W = frame.width, H = frame.height;
   const size_t n = size_t(W) * H;
   ImageWrite image;
@@ -56,11 +58,11 @@ void writeFrame(const std::string& path, const Frame& frame, const ImageMetadata
   std::vector<uint8_t> bytes;
   if (isFloat) {
     floats.resize(n * nc);
+    // A frame without its hit layers (RenderSettings::hitLayers, colorFrame) has no hit.
+    const bool hits = !frame.isoId.empty();
     for (size_t i = 0; i < n; ++i) {
       float* p = &floats[i * nc];
       for (int c = 0; c < 4; ++c) p[c] = frame.color[i][c];
-      // A frame rendered without its hit layers (RenderSettings::hitLayers) has no hit.
-      const bool hits = !frame.isoId.empty();
       p[4] = hits ? frame.depth[i] : std::numeric_limits<float>::infinity();
       for (int c = 0; c < 3; ++c) p[5 + c] = hits ? frame.normal[i][c] : 0.0f;
       p[8] = hits ? static_cast<float>(frame.isoId[i]) : -1.0f;
@@ -96,9 +98,6 @@ Frame colorFrame(int width, int height, std::vector<glm::vec4> color) {
   const size_t n = size_t(width) * size_t(height);
   f.color = std::move(color);
   f.color.resize(n, glm::vec4(1.0f));
-  f.depth.assign(n, std::numeric_limits<float>::infinity());
-  f.normal.assign(n, glm::vec3(0.0f));
-  f.isoId.assign(n, -1);
   return f;
 }
 

@@ -32,7 +32,9 @@ void writeFrame(const std::string& path, const Frame& frame, const ImageMetadata
                 const std::vector<ImageLayer>& extraLayers = {});
 
 // A frame holding only colours (width * height, row 0 at the top) and no isosurface hits,
-// for images that are not renders (line images, difference images) but go through writeFrame.
+// for images that are not renders (line images, difference images) but go through writeFrame;
+// its hit layers are left empty, as RenderSettings::hitLayers off leaves them (an EXR of it
+// holds no hit at any pixel).
 Frame colorFrame(int width, int height, std::vector<glm::vec4> color);
 
 // An image read back (ImageData, for tests and `photic compare`); InputError if unreadable.

@@ -1272,9 +1272,10 @@ glm::vec4 Renderer::tracePixel(const Camera& camera, const RenderSettings& s, in
   RenderStats st;
   const std::shared_ptr<const WalkRegion> region = walkRegion(s);
   // The entry face the frame's raster gives this pixel, so that the trace is the frame's ray.
-  if (s.coverageCull && s.rasterEntry && x >= 0 && y >= 0 && x < camera.width() && y < camera.height())
-    out.firstFace = raster ? raster->entry(x, y)
-                           : entryOf(region.get()).coverage(camera, kCoverageShift, true).entry(x, y);
+  if (s.coverageCull && s.rasterEntry && x >= 0 && y >= 0 && x < camera.width() && y < camera.height()) {
+    const EntryScene::Coverage own = raster ? EntryScene::Coverage{} : entryRaster(camera, s);
+    out.firstFace = (raster ? raster : &own)->entry(x, y);
+  }
   dispatch(walk, back, s, makeView(camera), region.get(), out, st, &steps);
   return overBackground(out.acc, s.background);
 }
