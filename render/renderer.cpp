@@ -514,6 +514,7 @@ struct alignas(32) Renderer::Lanes {
   F pw[3];
   F acc[4];
   U piece;        // the TF piece of sIn
+  F segS, segLen;  // the last vector step's segment: its start scalar and length
   PieceSlots p;   // its record
 };
 
@@ -881,7 +882,7 @@ void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const
     ok = land(ok, asf(_mm256_cmpgt_epi32(maxSteps, steps)));  // ++steps > maxSteps: walkStep
     ok = land(ok, PHOTIC_CMP(tOut, tStart, _CMP_GT_OQ));       // in front of the eye
     ok = land(ok, PHOTIC_CMP(tIn, tStart, _CMP_NLT_UQ));       // not clipped at the eye
-    ok = land(ok, PHOTIC_CMP(acc[3], et, _CMP_LT_OQ));         // composited at all
+    const vf accOk = PHOTIC_CMP(acc[3], et, _CMP_LT_OQ);        // composited at all
     if constexpr (kIso) {
       // A segment that crosses an isovalue is walkStep's (the hit's shading, the line test).
       for (int k = 0; k < isoCount; ++k) {
@@ -889,6 +890,12 @@ void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const
         ok = landnot(ok, _mm256_xor_ps(PHOTIC_CMP(sIn, value, _CMP_GE_OQ), PHOTIC_CMP(sOut, value, _CMP_GE_OQ)));
       }
     }
+    // okGeo: the lanes whose next cell the vector step takes (the walk's tests, not the
+    // integral's); ok: those of them whose segment it integrates too. The next cell is
+    // stored for all of okGeo, so that the next step's loads need not wait for this step's
+    // integral; the few lanes of okGeo but not ok have their segment integrated below as
+    // walkStep() integrates it.
+    vf okGeo;
     vf done = zero, crossing = zero;  // early termination; into the next TF piece
     vi j = ci(0);                     // that piece
     PieceLanes Q;
@@ -898,6 +905,10 @@ void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const
       // across one control point into the next piece; anything else is walkStep's.
       const vf len = sub(tOut, tIn);
       ok = land(ok, PHOTIC_CMP(len, zero, _CMP_GT_OQ));
+      okGeo = ok;
+      ok = land(ok, accOk);
+      _mm256_store_ps(L.segS, sIn);
+      _mm256_store_ps(L.segLen, len);
       const PieceLanes P = PieceLanes::load(L.p);
       const vf inPiece = land(PHOTIC_CMP(sOut, P.f[kLo], _CMP_GE_OQ), PHOTIC_CMP(sOut, P.f[kHi], _CMP_LT_OQ));
       vf out[4];
@@ -930,19 +941,24 @@ void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const
       const vf keep = sub(one, acc[3]);
       for (int k = 0; k < 4; ++k) acc[k] = blend(ok, acc[k], add(acc[k], mul(keep, out[k])));
       done = land(ok, PHOTIC_CMP(acc[3], et, _CMP_GE_OQ));
+    } else {
+      ok = land(ok, accOk);
+      okGeo = ok;
     }
     const vf moved = landnot(ok, done);
+    const int geoBits = bits(okGeo);
 
-    // Commit the lanes the vector step took: colour and step count for all of them; the next
-    // cell and the ring for those that go on (walkStep's ring update, per lane).
+    // Commit what the vector step did: the colour for the lanes ok; the step count, the next
+    // cell and the ring for the lanes okGeo (walkStep's ring update, per lane; of those, the
+    // lanes that end here are refilled before their state is read again).
     const int okBits = bits(ok), doneBits = bits(done);
     vectorSteps += uint64_t(__builtin_popcount(unsigned(okBits)));
     for (int k = 0; k < 4; ++k) _mm256_store_ps(L.acc[k], acc[k]);  // changed in lanes ok only
-    sti(L.steps, ok, _mm256_add_epi32(steps, ci(1)));
-    sti(L.tet, moved, nbTet);
-    sti(L.face, moved, _mm256_and_si256(nb, ci(3)));
-    st(L.tIn, moved, tOut);
-    st(L.sIn, moved, sOut);
+    sti(L.steps, okGeo, _mm256_add_epi32(steps, ci(1)));
+    sti(L.tet, okGeo, nbTet);
+    sti(L.face, okGeo, _mm256_and_si256(nb, ci(3)));
+    st(L.tIn, okGeo, tOut);
+    st(L.sIn, okGeo, sOut);
     if (anyCrossing) {
       const vf into = land(moved, crossing);
       sti(L.piece, into, j);
@@ -952,24 +968,24 @@ void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const
     const vf isO[3] = {m1, m2, m0}, isX[3] = {m2, m0, m1};
     const vf negDX = neg(dX);
     for (int k = 0; k < 3; ++k) {
-      const vf o = land(moved, isO[k]);
+      const vf o = land(okGeo, isO[k]);
       st(L.rx[k], o, px);
       st(L.ry[k], o, py);
       st(L.rz[k], o, pz);
       st(L.rs[k], o, ps);
       sti(L.rid[k], o, vidBiased);
-      st(L.e[k], land(moved, lor(isO[k], isX[k])), blend(isX[k], dY, negDX));
+      st(L.e[k], land(okGeo, lor(isO[k], isX[k])), blend(isX[k], dY, negDX));
     }
     if constexpr (kIso) {
       // pOut = (v, x, y) with the crossing's weights becomes the next cell's pIn.
       const vi xid = _mm256_xor_si256(blendi(m1, blendi(m0, rid[0], rid[1]), rid[2]), bias);
       const vi yid = _mm256_xor_si256(blendi(m2, blendi(m1, rid[0], rid[1]), rid[2]), bias);
-      sti(L.pg[0], moved, vid);
-      sti(L.pg[1], moved, xid);
-      sti(L.pg[2], moved, yid);
-      st(L.pw[0], moved, w0);
-      st(L.pw[1], moved, w1);
-      st(L.pw[2], moved, w2);
+      sti(L.pg[0], okGeo, vid);
+      sti(L.pg[1], okGeo, xid);
+      sti(L.pg[2], okGeo, yid);
+      st(L.pw[0], okGeo, w0);
+      st(L.pw[1], okGeo, w1);
+      st(L.pw[2], okGeo, w2);
     }
     for (uint32_t m = uint32_t(doneBits); m; m &= m - 1) {
       const int i = __builtin_ctz(m);
@@ -978,9 +994,32 @@ void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const
       finish(i);
       if (!fill(i)) live &= ~(1u << i);
     }
-    // The other live lanes: this step by walkStep().
+    // The other live lanes: this step by walkStep(), or for the lanes okGeo its segment alone.
     for (uint32_t m = uint32_t(bits(lv)) & ~uint32_t(okBits); m; m &= m - 1) {
       const int i = __builtin_ctz(m);
+      if constexpr (kVolume) {
+        if (geoBits & (1 << i)) {
+          // walkStep's integral of a segment in front of the eye without isosurface
+          // crossings; the lane already holds the next cell.
+          glm::vec4 a(L.acc[0][i], L.acc[1][i], L.acc[2][i], L.acc[3][i]);
+          int piece = L.piece[i];
+          ++stats.cellSteps;
+          if (a.a < s.earlyTermination) composite(a, pre_.segment(L.segS[i], L.sIn[i], L.segLen[i], piece));
+          if (a.a >= s.earlyTermination) {
+            fromLane(i);
+            walks[i].acc = a;
+            ++stats.earlyTerminated;
+            finish(i);
+            if (!fill(i)) live &= ~(1u << i);
+          } else {
+            for (int k = 0; k < 4; ++k) L.acc[k][i] = a[k];
+            if (piece < 0) piece = pre_.pieceOf(L.sIn[i]);
+            L.piece[i] = piece;
+            for (int k = 0; k < kPieceFields; ++k) L.p.f[k][i] = pieceTable[size_t(piece)].f[k];
+          }
+          continue;
+        }
+      }
       fromLane(i);
       if (walkStep<kVolume, kIso, false, false>(walks[i], s, view, region, entry, outs[i], stats, nullptr)) {
         toLane(i);
