@@ -446,9 +446,10 @@ PHOTIC_WALK_CLONES void Renderer::traceRay(const Ray& ray, float tStart, const R
 // (no coherence needed: each lane loads its own records). One vector step does for every
 // lane what walkStep() does in the common case: a cell inside the walked part, in front of
 // the eye, a thin segment within the lane's TF piece or across one control point. A lane
-// whose step is anything else (the mesh's boundary or the walked part's, a thick segment,
-// more than one control point, an ambiguous exit, the eye, the step cap) has that step done
-// by walkStep() itself and goes back to its lane. The vector step computes what walkStep()
+// whose step is anything else (the mesh's boundary or the walked part's, an ambiguous exit,
+// an isovalue, the eye, the step cap) has that step done by walkStep() itself and goes back
+// to its lane; one whose segment alone is (thick, or over more than one control point) has
+// it integrated as walkStep() integrates it. The vector step computes what walkStep()
 // computes, operation for operation, in the same order and without FMA (this file is built
 // with -ffp-contract=off): the images are bit for bit those of the one-ray walk
 // (tests/render/packets_test.cpp). Lanes refill from the tile's next pixels as rays finish.
