@@ -705,6 +705,12 @@ void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const
     }
     writePixel(frame, size_t(y) * size_t(frame.width) + size_t(x), out, bg);
   };
+  // Lane i's TF piece, looked up from the scalar sIn when not known (-1), and its record.
+  auto putPiece = [&](int i, int& piece, float sIn) {
+    if (piece < 0) piece = pre_.pieceOf(sIn);
+    L.piece[i] = piece;
+    for (int k = 0; k < kPieceFields; ++k) L.p.f[k][i] = pieceTable[size_t(piece)].f[k];
+  };
   // Lane i from walks[i], its piece looked up when not known.
   auto toLane = [&](int i) {
     Walk& w = walks[i];
@@ -734,9 +740,7 @@ void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const
       }
     if constexpr (!kVolume) return;
     // segment() with the piece unknown looks it up from the segment's start: the same piece.
-    if (w.piece < 0) w.piece = pre_.pieceOf(w.sIn);
-    L.piece[i] = w.piece;
-    for (int k = 0; k < kPieceFields; ++k) L.p.f[k][i] = pieceTable[size_t(w.piece)].f[k];
+    putPiece(i, w.piece, w.sIn);
   };
   // walks[i] from lane i (what the vector steps change).
   auto fromLane = [&](int i) {
@@ -1014,9 +1018,7 @@ void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const
             if (!fill(i)) live &= ~(1u << i);
           } else {
             for (int k = 0; k < 4; ++k) L.acc[k][i] = a[k];
-            if (piece < 0) piece = pre_.pieceOf(L.sIn[i]);
-            L.piece[i] = piece;
-            for (int k = 0; k < kPieceFields; ++k) L.p.f[k][i] = pieceTable[size_t(piece)].f[k];
+            putPiece(i, piece, L.sIn[i]);
           }
           continue;
         }
@@ -1123,12 +1125,11 @@ Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStat
         layer(frame.color, n, overBackground(glm::vec4(0.0f), bg));
       },
       [&] {
-        if (s.hitLayers) {
-          layer(frame.depth, n, float(INFINITY));
-          layer(frame.normal, n, glm::vec3(0.0f));
-          layer(frame.isoId, n, int32_t(-1));
-        }
-        if (lines && s.hitLayers) {
+        if (!s.hitLayers) return;
+        layer(frame.depth, n, float(INFINITY));
+        layer(frame.normal, n, glm::vec3(0.0f));
+        layer(frame.isoId, n, int32_t(-1));
+        if (lines) {
           layer(frame.lineMask, n, uint8_t(0));
           layer(frame.lineStrength, n, float(NAN));
           layer(frame.lineScaled, n, float(NAN));
