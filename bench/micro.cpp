@@ -19,8 +19,9 @@
 //                        point, then the ring passed on; along the rays of one in every 8x8
 //                        16x16-pixel tiles of a 1024x1024 frame, in tile order (empty-space
 //                        skipping off), each ray from its logged entries, following the
-//                        neighbours as the walk does. Reported per step; "mismatched" counts exits other than the
-//                        walk's own (its frame's origin is rebuilt from the log; 0 expected).
+//                        neighbours as the walk does. Reported per step; "mismatched"
+//                        counts exits other than the walk's own (its frame's origin is
+//                        rebuilt from the log; 0 expected).
 //   TableLookup/<scene>  PreIntegrator::segment along the same rays (each segment's scalars
 //                        and length from the log, the TF piece carried from one segment to
 //                        the next as the walk carries it), composited. Reported per segment;

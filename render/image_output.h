@@ -1,5 +1,6 @@
 #pragma once
-// Writing frames through OpenImageIO (render/image_backend.h), atomically (temporary name, then rename).
+// Writing frames atomically (temporary name, then rename): PNG with libpng (render/png_io.h),
+// the other formats through OpenImageIO's module (render/image_backend.h).
 //
 // PNG and other 8-bit formats: RGBA, the colour values written as they were computed
 // (transfer-function and isosurface colours are display, i.e. sRGB-encoded, values) and
