@@ -173,6 +173,7 @@ void runBench(const BenchArgs& args) {
                                {"rays_in_mesh", s.raysInMesh},
                                {"cell_steps", s.cellSteps},
                                {"packet_steps", s.packetSteps},
+                               {"packet_width", s.packetWidth},
                                {"iso_hits", s.isoHits},
                                {"entry_queries", s.entryQueries},
                                {"reentries", s.reentries},

@@ -284,6 +284,14 @@ struct OneOf {
   }
 };
 
+// render.packet_width: 0 (the widest the CPU has), 8 or 16 lanes.
+struct PacketWidthCheck {
+  void operator()(const Origins& o, const std::string& p, int v) const {
+    if (v != 0 && v != 8 && v != 16)
+      o.fail(p, dotted(p) + " must be 0 (the widest the CPU has), 8 or 16, found " + std::to_string(v));
+  }
+};
+
 struct NonEmptyList {
   void operator()(const Origins& o, const std::string& p, const std::vector<std::string>& v) const {
     if (v.empty()) o.fail(p, dotted(p) + " must name at least one field");
@@ -706,6 +714,7 @@ void fields(Io& io, RenderDesc& r) {
   io.field("skip_empty", r.skipEmpty);
   io.field("skip_margin", r.skipMargin, closed(0, 64));
   io.field("packets", r.packets);
+  io.field("packet_width", r.packetWidth, PacketWidthCheck{});
   io.field("coverage_cull", r.coverageCull);
   io.field("raster_entry", r.rasterEntry);
 }

@@ -155,7 +155,8 @@ struct RenderDesc {
   int maxSteps = 1 << 20;  // per ray: a bug becomes a diagnostic, not a hang
   bool skipEmpty = true;   // jump over tets that add nothing (Renderer: empty-space skipping)
   int skipMargin = 0;      // layers of those tets next to the others walked anyway
-  bool packets = true;     // volume-only frames walk 8 rays at a time in AVX2 lanes (Renderer::tracePackets)
+  bool packets = true;     // the walk several rays at a time in vector lanes (render/packet_walk.inc)
+  int packetWidth = 0;     // its lanes: 0 the widest the CPU has (16 with AVX-512, 8 with AVX2), 8, 16
   bool coverageCull = true;  // rays that cannot enter skip Embree's query (EntryScene::Coverage)
   bool rasterEntry = true;   // with the cull: first entries by a raster of the entry faces, not Embree
 };

@@ -88,7 +88,7 @@ class PreIntegrator {
     glm::vec3 c0, dc;          // C = c0 + u dc
     bool transparent;          // tau = 0 all over the piece: the segment adds nothing
   };
-  // For the walk's vector code (Renderer::tracePackets), which integrates thin segments
+  // For the walk's vector code (render/packet_walk.inc), which integrates thin segments
   // within one piece or across one control point as segment() does, bit for bit, and hands
   // the rest to segment().
   const Piece& piece(int i) const { return pieces_[size_t(i)]; }

@@ -281,8 +281,8 @@ template <bool kIso>
   if (!(firstFace != kBoundary && rasterHit(ray, firstFace, hit))) {
     // A ray that misses the mesh's bounds misses its boundary: no Embree query (on the small
     // meshes most of the image's rays miss, and a slab test costs a tenth of a query). The
-    // rays whose pixel no entry face reaches (EntryScene::Coverage) render() and
-    // tracePackets() do not even make.
+    // rays whose pixel no entry face reaches (EntryScene::Coverage) render() and the packet
+    // walk do not even make.
     if (!hitsBounds(ray)) return false;
     ++stats.entryQueries;
     if (!entry.next(ray.origin, ray.direction, 0.0f, kBoundary, hit)) return false;
@@ -442,17 +442,18 @@ PHOTIC_WALK_CLONES void Renderer::traceRay(const Ray& ray, float tStart, const R
 }
 
 // ---------------------------------------------------------------------------------------
-// The packet walk: 8 rays side by side in the lanes of AVX2 registers, each in its own cell
-// (no coherence needed: each lane loads its own records). One vector step does for every
-// lane what walkStep() does in the common case: a cell inside the walked part, in front of
-// the eye, a thin segment within the lane's TF piece or across one control point. A lane
-// whose step is anything else (the mesh's boundary or the walked part's, an ambiguous exit,
-// an isovalue, the eye, the step cap) has that step done by walkStep() itself and goes back
-// to its lane; one whose segment alone is (thick, or over more than one control point) has
-// it integrated as walkStep() integrates it. The vector step computes what walkStep()
-// computes, operation for operation, in the same order and without FMA (this file is built
-// with -ffp-contract=off): the images are bit for bit those of the one-ray walk
-// (tests/render/packets_test.cpp). Lanes refill from the tile's next pixels as rays finish.
+// The packet walk: 8 rays side by side in the lanes of AVX2 registers, or 16 in AVX-512's,
+// each in its own cell (no coherence needed: each lane loads its own records). One vector
+// step does for every lane what walkStep() does in the common case: a cell inside the walked
+// part, in front of the eye, a thin segment within the lane's TF piece or across one control
+// point. A lane whose step is anything else (the mesh's boundary or the walked part's, an
+// ambiguous exit, an isovalue, the eye, the step cap) has that step done by walkStep()
+// itself and goes back to its lane; one whose segment alone is (thick, or over more than one
+// control point) has it integrated as walkStep() integrates it. The vector step computes
+// what walkStep() computes, operation for operation, in the same order and without FMA
+// (this file is built with -ffp-contract=off): the images are bit for bit those of the
+// one-ray walk (tests/render/packets_test.cpp; but for rare line pixels, see PelHint). Lanes
+// refill from the tile's next pixels as rays finish.
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__)
 #define PHOTIC_HAVE_PACKETS 1
 #else
@@ -468,6 +469,24 @@ bool Renderer::packetsAvailable() {
 #endif
 }
 
+int Renderer::widestPackets() {
+#if PHOTIC_HAVE_PACKETS
+  static const int width = !packetsAvailable() ? 0
+                           : (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+                              __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl"))
+                               ? 16
+                               : 8;
+  return width;
+#else
+  return 0;
+#endif
+}
+
+int Renderer::packetWidth(const RenderSettings& s) const {
+  if (!usesPackets(s)) return 0;
+  return s.packetWidth == 8 ? 8 : widestPackets();
+}
+
 bool Renderer::usesPackets(const RenderSettings& s) const {
   // The lanes address the records and vertices with 32-bit offsets.
   const bool volume = s.drawsVolume();
@@ -481,77 +500,78 @@ bool Renderer::usesPackets(const RenderSettings& s) const {
 #include <immintrin.h>
 namespace photic {
 
-// Everything from here to tracePackets' end is compiled for AVX2 (lambdas too); it runs only
-// where packetsAvailable(). Only functions defined in this part get these options.
-#pragma GCC push_options
-#pragma GCC target("avx2,bmi,bmi2,popcnt")
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wpsabi"
-
 namespace {
-// PreIntegrator::Piece by fields, each an array of 8 lanes.
+// PreIntegrator::Piece by fields (the packet walk's PieceSlots and PieceLanes).
 enum PieceField { kLo, kHi, kBase, kInv, kTau0, kDtau, kC0, kDc = kC0 + 3, kClear = kDc + 3, kPieceFields };
-struct alignas(32) PieceSlots {
-  float f[kPieceFields][8];
-};
 // One piece's fields in a row (pieceTable).
 struct alignas(64) PieceRow {
   float f[kPieceFields];
 };
 }  // namespace
 
-// The lanes' state, one array of 8 per quantity (structure of arrays).
-struct alignas(32) Renderer::Lanes {
-  static constexpr int kWidth = 8;
-  using F = float[kWidth];
-  using U = int32_t[kWidth];
-  F o[3], u[3], v[3], d[3];      // the ray frame
-  F rx[3], ry[3], rz[3], rs[3];  // the ring: projection, depth, scalar
-  U rid[3];                      // vertex ids, biased by 2^31 (AVX2 compares signed)
-  F e[3];
-  U tet, face, steps;
-  F tIn, sIn, tStart;
-  U pg[3];  // the entry point as walkStep's FacePoint: vertex ids and weights (isosurface normals)
-  F pw[3];
-  F acc[4];
-  U piece;        // the TF piece of sIn
-  F segS, segLen;  // the last vector step's segment: its start scalar and length
-  PieceSlots p;   // its record
-};
-
+// The packet walk is render/packet_walk.inc, compiled twice below: for AVX2 (8 lanes) and
+// for AVX-512 (16 lanes). Each part is compiled for its instruction set (lambdas too) and
+// runs only where the CPU has it (packetWidth); only functions defined in a part get its
+// options. Each part first defines the primitives the walk is written in, on vf (floats),
+// vi (ints) and vm (masks): the same IEEE operations at both widths.
+#pragma GCC push_options
+#pragma GCC target("avx2,bmi,bmi2,popcnt")
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"
+namespace pk8 {
 namespace {
-
+constexpr int kW = 8;
 // Masks are vectors of all-ones or all-zero lanes.
 using vf = __m256;
 using vi = __m256i;
+using vm = __m256;
 inline vf c(float f) { return _mm256_set1_ps(f); }
 inline vi ci(int i) { return _mm256_set1_epi32(i); }
 inline vf mul(vf a, vf b) { return _mm256_mul_ps(a, b); }
 inline vf add(vf a, vf b) { return _mm256_add_ps(a, b); }
 inline vf sub(vf a, vf b) { return _mm256_sub_ps(a, b); }
-inline vf land(vf a, vf b) { return _mm256_and_ps(a, b); }
-inline vf lor(vf a, vf b) { return _mm256_or_ps(a, b); }
-inline vf landnot(vf a, vf b) { return _mm256_andnot_ps(b, a); }  // a and not b
-inline vf asf(vi a) { return _mm256_castsi256_ps(a); }
-inline vi asi(vf a) { return _mm256_castps_si256(a); }
-inline vf blend(vf m, vf a, vf b) { return _mm256_blendv_ps(a, b, m); }  // b where m
-inline vi blendi(vf m, vi a, vi b) { return asi(_mm256_blendv_ps(asf(a), asf(b), m)); }
+inline vf div(vf a, vf b) { return _mm256_div_ps(a, b); }
+inline vm land(vm a, vm b) { return _mm256_and_ps(a, b); }
+inline vm lor(vm a, vm b) { return _mm256_or_ps(a, b); }
+inline vm lxor(vm a, vm b) { return _mm256_xor_ps(a, b); }
+inline vm landnot(vm a, vm b) { return _mm256_andnot_ps(b, a); }  // a and not b
+inline vm mnone() { return _mm256_setzero_ps(); }
+inline vf blend(vm m, vf a, vf b) { return _mm256_blendv_ps(a, b, m); }  // b where m
+inline vm mblend(vm m, vm a, vm b) { return _mm256_blendv_ps(a, b, m); }
+inline vi blendi(vm m, vi a, vi b) {
+  return _mm256_castps_si256(_mm256_blendv_ps(_mm256_castsi256_ps(a), _mm256_castsi256_ps(b), m));
+}
 inline vf neg(vf a) { return _mm256_xor_ps(a, c(-0.0f)); }
 // std::max(a, b) and std::min(a, b) as the scalar code has them: (a < b) ? b : a and (b < a) ? b : a.
 inline vf smax(vf a, vf b) { return _mm256_max_ps(b, a); }
 inline vf smin(vf a, vf b) { return _mm256_min_ps(b, a); }
-#define PHOTIC_CMP(a, b, pred) _mm256_cmp_ps((a), (b), (pred))
-inline vf ieq(vi a, vi b) { return asf(_mm256_cmpeq_epi32(a, b)); }
-inline int bits(vf m) { return _mm256_movemask_ps(m); }
+template <int kPred>
+inline vm cmp(vf a, vf b) { return _mm256_cmp_ps(a, b, kPred); }
+inline vm ieq(vi a, vi b) { return _mm256_castsi256_ps(_mm256_cmpeq_epi32(a, b)); }
+inline vm igt(vi a, vi b) { return _mm256_castsi256_ps(_mm256_cmpgt_epi32(a, b)); }
+inline vm signs(vf a) { return a; }  // blendv reads the sign bits
+inline unsigned bits(vm m) { return unsigned(_mm256_movemask_ps(m)); }
+inline vm liveMask(uint32_t live) {
+  const vi bit = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
+  return ieq(_mm256_and_si256(_mm256_set1_epi32(int(live)), bit), bit);
+}
+inline vm laneMask(int i) { return ieq(_mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7), ci(i)); }
+inline vi iadd(vi a, vi b) { return _mm256_add_epi32(a, b); }
+inline vi iand(vi a, vi b) { return _mm256_and_si256(a, b); }
+inline vi ixor(vi a, vi b) { return _mm256_xor_si256(a, b); }
+template <int kBits>
+inline vi isll(vi a) { return _mm256_slli_epi32(a, kBits); }
+template <int kBits>
+inline vi isrl(vi a) { return _mm256_srli_epi32(a, kBits); }
+inline vi isrlv(vi a, vi n) { return _mm256_srlv_epi32(a, n); }
 inline vf ld(const float* p) { return _mm256_load_ps(p); }
 inline vi ldi(const int32_t* p) { return _mm256_load_si256(reinterpret_cast<const vi*>(p)); }
+inline void store(float* p, vf v) { _mm256_store_ps(p, v); }
+inline void storei(int32_t* p, vi v) { _mm256_store_si256(reinterpret_cast<vi*>(p), v); }
 // Lanes m of v into p. A blend and a full store: vmaskmov stores are slow on AMD's cores, and
 // a full store forwards to the next step's loads.
-inline void st(float* p, vf m, vf v) { _mm256_store_ps(p, blend(m, ld(p), v)); }
-inline void sti(int32_t* p, vf m, vi v) {
-  vi* const q = reinterpret_cast<vi*>(p);
-  _mm256_store_si256(q, blendi(m, _mm256_load_si256(q), v));
-}
+inline void st(float* p, vm m, vf v) { store(p, blend(m, ld(p), v)); }
+inline void sti(int32_t* p, vm m, vi v) { storei(p, blendi(m, ldi(p), v)); }
 
 // Four registers, each holding two lanes' rows of 4 words (lane i in the low half, lane i + 4
 // in the high half, i = 0-3), transposed: out[k] holds word k of lanes 0-7.
@@ -566,7 +586,7 @@ inline void transposeRows(vf t0, vf t1, vf t2, vf t3, vf out[4]) {
 // Gathers are slow on the AMD cores this runs on (4 vpgatherdd of 8 lanes took 30-35 ns here,
 // 8 row loads and a transpose 16 ns): lane i's 4 words at base + off[i] by one 16-byte load
 // each, transposed, so that out[k] holds word k of every lane. The same values as 4 gathers.
-inline void loadRows(const float* base, const int32_t off[8], vf out[4]) {
+inline void loadRows(const float* base, const int32_t off[kW], vf out[4]) {
   auto pair = [&](int i) {
     return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(base + off[i])), _mm_loadu_ps(base + off[i + 4]), 1);
   };
@@ -574,7 +594,7 @@ inline void loadRows(const float* base, const int32_t off[8], vf out[4]) {
 }
 // The same for 32-byte records (Renderer::WalkCell, 32-byte aligned): lo[k] word k, hi[k]
 // word 4 + k of lane i's record at base + off[i].
-inline void loadRecords(const int32_t* base, const int32_t off[8], vi lo[4], vi hi[4]) {
+inline void loadRecords(const int32_t* base, const int32_t off[kW], vi lo[4], vi hi[4]) {
   vf r[8];
   for (int i = 0; i < 8; ++i) r[i] = _mm256_castsi256_ps(_mm256_load_si256(reinterpret_cast<const vi*>(base + off[i])));
   // Lane i's low half and lane i + 4's in one register, then the same for the high halves.
@@ -590,458 +610,138 @@ inline void loadRecords(const int32_t* base, const int32_t off[8], vi lo[4], vi 
     hi[k] = _mm256_castps_si256(hw[k]);
   }
 }
-
-// A piece per lane in registers.
-struct PieceLanes {
-  vf f[kPieceFields];
-  static PieceLanes load(const PieceSlots& slots) {
-    PieceLanes p;
-    for (int k = 0; k < kPieceFields; ++k) p.f[k] = ld(slots.f[k]);
-    return p;
-  }
-  // Piece j[i] of the table (one row of kPieceFields floats per piece) in lanes m, one lane at
-  // a time, each field broadcast from the row and blended into its lane (the other lanes are
-  // 0): in a vector step only one or two lanes cross into a new piece, 13 gathers cost far
-  // more than their few loads, and lanes written to memory one by one and read back as
-  // vectors would wait for the stores to retire.
-  static PieceLanes gather(const PieceRow* table, vi j, vf m) {
-    alignas(32) int32_t index[8];
-    _mm256_store_si256(reinterpret_cast<vi*>(index), j);
-    PieceLanes p;
-    for (int k = 0; k < kPieceFields; ++k) p.f[k] = _mm256_setzero_ps();
-    const vi lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-    for (unsigned b = unsigned(bits(m)); b; b &= b - 1) {
-      const int i = __builtin_ctz(b);
-      const vf lane = asf(_mm256_cmpeq_epi32(lanes, _mm256_set1_epi32(i)));
-      const PieceRow& row = table[index[i]];
-      for (int k = 0; k < kPieceFields; ++k) p.f[k] = blend(lane, p.f[k], _mm256_broadcast_ss(&row.f[k]));
-    }
-    return p;
-  }
-};
-
-// PreIntegrator::thinSegment by lanes, operation for operation: the colour and alpha of piece
-// p's segment from scalar sf to sb over length len, and the lanes where the series applies
-// (a transparent piece, or both optical depths below kThinPiece). want: the lanes that count
-// (the longer series is computed only when one of them needs it).
-[[gnu::always_inline]] inline vf thinSegment(const PieceLanes& p, vf sf, vf sb, vf len, vf want, vf out[4]) {
-  const vf one = c(1.0f);
-  const vf clear = p.f[kClear];
-  const vf uf = mul(sub(sf, p.f[kBase]), p.f[kInv]), ub = mul(sub(sb, p.f[kBase]), p.f[kInv]);
-  const vf a = mul(add(p.f[kTau0], mul(uf, p.f[kDtau])), len), b = mul(add(p.f[kTau0], mul(ub, p.f[kDtau])), len);
-  const vf kThin = c(detail::kThinPiece), kThinner = c(detail::kThinnerPiece);
-  const vf thin = land(_mm256_cmp_ps(a, kThin, _CMP_LT_OQ), _mm256_cmp_ps(b, kThin, _CMP_LT_OQ));
-  const vf thinner = land(_mm256_cmp_ps(a, kThinner, _CMP_LT_OQ), _mm256_cmp_ps(b, kThinner, _CMP_LT_OQ));
-  const vf x = mul(c(0.5f), add(a, b));
-  // alpha = x (1 - x (0.5 - x / 6)), Psi by detail::thinnerPsi.
-  vf alpha = mul(x, sub(one, mul(x, sub(c(0.5f), mul(x, c(1.0f / 6.0f))))));
-  vf psi = add(add(one, mul(b, add(c(-1.0f / 6.0f), mul(b, c(1.0f / 40.0f))))),
-               mul(a, add(add(c(-1.0f / 3.0f), mul(b, c(3.0f / 40.0f))), mul(a, c(1.0f / 15.0f)))));
-  const vf thick = landnot(landnot(land(want, thin), clear), thinner);
-  if (bits(thick)) {
-    // The longer series (detail::thinPsi) between kThinnerPiece and kThinPiece.
-    const vf alpha5 =
-        mul(x, sub(one, mul(x, sub(c(0.5f), mul(x, sub(c(1.0f / 6.0f), mul(x, sub(c(1.0f / 24.0f), mul(x, c(1.0f / 120.0f))))))))));
-    const vf p0 = add(one, mul(b, add(c(-1.0f / 6.0f), mul(b, sub(c(1.0f / 40.0f), mul(b, c(1.0f / 336.0f)))))));
-    const vf p1 = add(c(-1.0f / 3.0f), mul(b, sub(c(3.0f / 40.0f), mul(b, c(1.0f / 84.0f)))));
-    const vf p2 = sub(c(1.0f / 15.0f), mul(b, c(29.0f / 1680.0f)));
-    const vf psi5 = add(p0, mul(a, add(p1, mul(a, sub(p2, mul(a, c(1.0f / 105.0f)))))));
-    alpha = blend(thick, alpha, alpha5);
-    psi = blend(thick, psi, psi5);
-  }
-  const vf zeta = sub(one, alpha);
-  psi = smin(smax(psi, zeta), one);
-  // cf (1 - psi) + cb (psi - zeta) with cf, cb = c0 + u dc; a transparent piece gives 0.
-  const vf kc = add(mul(uf, sub(one, psi)), mul(ub, sub(psi, zeta)));
-  const vf zero = _mm256_setzero_ps();
-  for (int k = 0; k < 3; ++k) out[k] = blend(clear, add(mul(p.f[kC0 + k], alpha), mul(p.f[kDc + k], kc)), zero);
-  out[3] = blend(clear, alpha, zero);
-  return lor(clear, thin);
+// Word off[i] of base in lane i: 8 loads rather than a gather (see loadRows).
+inline vi loadWords(const int32_t* base, const int32_t off[kW]) {
+  return _mm256_setr_epi32(base[off[0]], base[off[1]], base[off[2]], base[off[3]], base[off[4]], base[off[5]],
+                           base[off[6]], base[off[7]]);
 }
-
 }  // namespace
+}  // namespace pk8
+#define PHOTIC_PK pk8
+#define PHOTIC_PK_TRACE tracePackets8
+#include "render/packet_walk.inc"
+#undef PHOTIC_PK_TRACE
+#undef PHOTIC_PK
+#pragma GCC diagnostic pop
+#pragma GCC pop_options
 
-template <bool kVolume, bool kIso>
-void Renderer::tracePackets(const Camera& camera, const RenderSettings& s, const View& view,
-                            const WalkRegion* region, const EntryScene::Coverage& coverage, int x0, int y0, int x1,
-                            int y1, Frame& frame, RenderStats& stats) const {
-  constexpr int N = Lanes::kWidth;
-  constexpr uint32_t kBias = 0x80000000u;
-  const EntryScene& entry = entryOf(region);
-  const int tileW = x1 - x0, count = (x1 - x0) * (y1 - y0);
-  const glm::vec4 bg = s.background;
-  Lanes L{};
-  Walk walks[N];
-  PixelOut outs[N];
-  // One hint for the line test (PelHint) for all lanes: the lanes' schedule is fixed per
-  // tile, so the result stays independent of the thread count.
-  PelHint hint;
-  const int isoCount = kIso ? static_cast<int>(s.isosurfaces.size()) : 0;
-  int pixel[N];
-  int next = 0;
-  int firstCap = -1;  // the tile's first pixel (in pixel order) stopped by the step cap
-  // The TF's pieces, one row of fields (PieceField) each, for the lanes' loads.
-  const size_t pieces = size_t(pre_.pieceCount());
-  std::vector<PieceRow> pieceTable(pieces);
-  for (size_t i = 0; i < pieces; ++i) {
-    const PreIntegrator::Piece& p = pre_.piece(int(i));
-    const float clearBits = p.transparent ? -std::numeric_limits<float>::quiet_NaN() : 0.0f;  // sign set: a blend mask
-    const float fields[kPieceFields] = {p.lo,    p.hi,    p.base,  p.inv,   p.tau0,  p.dtau,   p.c0.x,
-                                        p.c0.y,  p.c0.z,  p.dc.x,  p.dc.y,  p.dc.z,  clearBits};
-    for (int k = 0; k < kPieceFields; ++k) pieceTable[i].f[k] = fields[k];
-  }
-  const vi pieceCount = _mm256_set1_epi32(int(pieces));
+#pragma GCC push_options
+#pragma GCC target("avx512f,avx512dq,avx512bw,avx512vl,avx2,bmi,bmi2,popcnt")
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"
+// GCC 12 warns of uninitialised values in AVX-512 intrinsics that start from
+// _mm512_undefined_ps() (GCC bug 105593), at their inlined calls here.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+namespace pk16 {
+namespace {
+constexpr int kW = 16;
+// Masks are mask registers, one bit per lane.
+using vf = __m512;
+using vi = __m512i;
+using vm = __mmask16;
+inline vf c(float f) { return _mm512_set1_ps(f); }
+inline vi ci(int i) { return _mm512_set1_epi32(i); }
+inline vf mul(vf a, vf b) { return _mm512_mul_ps(a, b); }
+inline vf add(vf a, vf b) { return _mm512_add_ps(a, b); }
+inline vf sub(vf a, vf b) { return _mm512_sub_ps(a, b); }
+inline vf div(vf a, vf b) { return _mm512_div_ps(a, b); }
+inline vm land(vm a, vm b) { return vm(a & b); }
+inline vm lor(vm a, vm b) { return vm(a | b); }
+inline vm lxor(vm a, vm b) { return vm(a ^ b); }
+inline vm landnot(vm a, vm b) { return vm(a & ~b); }  // a and not b
+inline vm mnone() { return vm(0); }
+inline vf blend(vm m, vf a, vf b) { return _mm512_mask_blend_ps(m, a, b); }  // b where m
+inline vm mblend(vm m, vm a, vm b) { return vm((a & ~m) | (b & m)); }
+inline vi blendi(vm m, vi a, vi b) { return _mm512_mask_blend_epi32(m, a, b); }
+inline vf neg(vf a) { return _mm512_xor_ps(a, c(-0.0f)); }
+// std::max(a, b) and std::min(a, b) as the scalar code has them (see pk8).
+inline vf smax(vf a, vf b) { return _mm512_max_ps(b, a); }
+inline vf smin(vf a, vf b) { return _mm512_min_ps(b, a); }
+template <int kPred>
+inline vm cmp(vf a, vf b) { return _mm512_cmp_ps_mask(a, b, kPred); }
+inline vm ieq(vi a, vi b) { return _mm512_cmpeq_epi32_mask(a, b); }
+inline vm igt(vi a, vi b) { return _mm512_cmpgt_epi32_mask(a, b); }
+inline vm signs(vf a) { return _mm512_movepi32_mask(_mm512_castps_si512(a)); }
+inline unsigned bits(vm m) { return unsigned(m); }
+inline vm liveMask(uint32_t live) { return vm(live); }
+inline vm laneMask(int i) { return vm(1u << i); }
+inline vi iadd(vi a, vi b) { return _mm512_add_epi32(a, b); }
+inline vi iand(vi a, vi b) { return _mm512_and_si512(a, b); }
+inline vi ixor(vi a, vi b) { return _mm512_xor_si512(a, b); }
+template <int kBits>
+inline vi isll(vi a) { return _mm512_slli_epi32(a, kBits); }
+template <int kBits>
+inline vi isrl(vi a) { return _mm512_srli_epi32(a, kBits); }
+inline vi isrlv(vi a, vi n) { return _mm512_srlv_epi32(a, n); }
+inline vf ld(const float* p) { return _mm512_load_ps(p); }
+inline vi ldi(const int32_t* p) { return _mm512_load_si512(p); }
+inline void store(float* p, vf v) { _mm512_store_ps(p, v); }
+inline void storei(int32_t* p, vi v) { _mm512_store_si512(p, v); }
+// Lanes m of v into p: a blend and a full store, as in pk8 (a full store forwards to the next
+// step's loads; a masked store does not).
+inline void st(float* p, vm m, vf v) { store(p, blend(m, ld(p), v)); }
+inline void sti(int32_t* p, vm m, vi v) { storei(p, blendi(m, ldi(p), v)); }
 
-  auto store = [&](int p, const PixelOut& out) {
-    const int x = x0 + p % tileW, y = y0 + p / tileW;
-    if (out.stepCap) {
-      ++stats.stepCapRays;
-      if (firstCap < 0 || p < firstCap) {
-        firstCap = p;
-        stats.firstStepCapX = x;
-        stats.firstStepCapY = y;
-        stats.firstStepCapTet = out.stepCapTet;
-      }
-    }
-    writePixel(frame, size_t(y) * size_t(frame.width) + size_t(x), out, bg);
-  };
-  // Lane i's TF piece, looked up from the scalar sIn when not known (-1), and its record.
-  auto putPiece = [&](int i, int& piece, float sIn) {
-    if (piece < 0) piece = pre_.pieceOf(sIn);
-    L.piece[i] = piece;
-    for (int k = 0; k < kPieceFields; ++k) L.p.f[k][i] = pieceTable[size_t(piece)].f[k];
-  };
-  // Lane i from walks[i], its piece looked up when not known.
-  auto toLane = [&](int i) {
-    Walk& w = walks[i];
-    for (int k = 0; k < 3; ++k) {
-      L.o[k][i] = w.frame.o[k];
-      L.u[k][i] = w.frame.u[k];
-      L.v[k][i] = w.frame.v[k];
-      L.d[k][i] = w.frame.d[k];
-      L.rx[k][i] = w.r[k].p.x;
-      L.ry[k][i] = w.r[k].p.y;
-      L.rz[k][i] = w.r[k].p.z;
-      L.rs[k][i] = w.r[k].s;
-      L.rid[k][i] = int32_t(w.r[k].id ^ kBias);
-      L.e[k][i] = w.e[k];
-    }
-    L.tet[i] = int32_t(w.tet);
-    L.face[i] = w.entryFace;
-    L.steps[i] = w.steps;
-    L.tIn[i] = w.tIn;
-    L.sIn[i] = w.sIn;
-    L.tStart[i] = w.tStart;
-    for (int k = 0; k < 4; ++k) L.acc[k][i] = w.acc[k];
-    if constexpr (kIso)
-      for (int k = 0; k < 3; ++k) {
-        L.pg[k][i] = int32_t(w.pIn.g[k]);
-        L.pw[k][i] = w.pIn.w[k];
-      }
-    if constexpr (!kVolume) return;
-    // segment() with the piece unknown looks it up from the segment's start: the same piece.
-    putPiece(i, w.piece, w.sIn);
-  };
-  // walks[i] from lane i (what the vector steps change).
-  auto fromLane = [&](int i) {
-    Walk& w = walks[i];
-    for (int k = 0; k < 3; ++k) {
-      w.r[k] = RayVertex{uint32_t(L.rid[k][i]) ^ kBias, glm::vec3(L.rx[k][i], L.ry[k][i], L.rz[k][i]), L.rs[k][i]};
-      w.e[k] = L.e[k][i];
-    }
-    w.tet = uint32_t(L.tet[i]);
-    w.entryFace = L.face[i];
-    w.steps = L.steps[i];
-    w.tIn = L.tIn[i];
-    w.sIn = L.sIn[i];
-    w.piece = L.piece[i];
-    for (int k = 0; k < 4; ++k) w.acc[k] = L.acc[k][i];
-    if constexpr (kIso)
-      for (int k = 0; k < 3; ++k) {
-        w.pIn.g[k] = uint32_t(L.pg[k][i]);
-        w.pIn.w[k] = L.pw[k][i];
-      }
-  };
-  // The ray of the tile's next pixel into lane i; false when the tile has no more.
-  auto fill = [&](int i) {
-    while (next < count) {
-      const int p = next++;
-      ++stats.rays;
-      const int x = x0 + p % tileW, y = y0 + p / tileW;
-      const float farthest = coverage.farthest(x, y);
-      if (farthest == -INFINITY) continue;  // no entry: the background render() filled in
-      walks[i] = Walk{};
-      outs[i] = PixelOut{};
-      outs[i].pelHint = &hint;
-      outs[i].farthestEntry = farthest;
-      const Ray ray = camera.ray(x + 0.5, y + 0.5);
-      const float back = startDistance(ray);
-      outs[i].firstFace = coverage.entry(x, y);
-      if (beginWalk<kIso>(Ray{ray.origin - back * ray.direction, ray.direction}, back, entry, outs[i].firstFace,
-                          walks[i], stats)) {
-        pixel[i] = p;
-        toLane(i);
-        return true;
-      }
-      store(p, outs[i]);
-    }
-    return false;
-  };
-  auto finish = [&](int i) {
-    const Walk& w = walks[i];
-    outs[i].acc = w.acc;
-    stats.cellSteps += w.cellSteps;
-    stats.behindEyeSteps += w.behindEye;
-    stats.ambiguousExits += w.ambiguous;
-    store(pixel[i], outs[i]);
-  };
-
-  uint32_t live = 0;
-  for (int i = 0; i < N; ++i)
-    if (fill(i)) live |= 1u << i;
-
-  const int* const cellBase = reinterpret_cast<const int*>(cells_.data());
-  const float* const vertBase = reinterpret_cast<const float*>(vertices_.data());
-  const int* const bitsBase = region ? reinterpret_cast<const int*>(region->walkBits.data()) : nullptr;
-  const vf zero = _mm256_setzero_ps(), one = c(1.0f), et = c(s.earlyTermination);
-  const vi maxSteps = ci(s.maxSteps), boundary = ci(int(kBoundary)), bias = ci(int(kBias));
-  const vf laneBit = asf(_mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128));
-  uint64_t vectorSteps = 0;
-
-  while (live) {
-    const vf lv = asf(_mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(int(live)), asi(laneBit)), asi(laneBit)));
-    // The cell's vertex ids and the new vertex v (the one opposite the entry face).
-    // Lanes that are not live read record 0 and vertex 0 (their values are not used).
-    const vi face = ldi(L.face);
-    alignas(32) int32_t off[N];
-    _mm256_store_si256(reinterpret_cast<vi*>(off), _mm256_slli_epi32(blendi(lv, ci(0), ldi(L.tet)), 3));  // 8 words each
-    vi q[4], nbs[4];
-    loadRecords(cellBase, off, q, nbs);
-    vi vid = q[0];
-    vid = blendi(ieq(face, ci(1)), vid, q[1]);
-    vid = blendi(ieq(face, ci(2)), vid, q[2]);
-    vid = blendi(ieq(face, ci(3)), vid, q[3]);
-    _mm256_store_si256(reinterpret_cast<vi*>(off), _mm256_slli_epi32(blendi(lv, ci(0), vid), 2));  // 4 floats each
-    vf vp[4];
-    loadRows(vertBase, off, vp);
-    // Projected into each lane's frame: glm::dot(p - o, axis) = (a.x ax.x + a.y ax.y) + a.z ax.z.
-    const vf ax = sub(vp[0], ld(L.o[0])), ay = sub(vp[1], ld(L.o[1])), az = sub(vp[2], ld(L.o[2]));
-    const vf px = add(add(mul(ax, ld(L.u[0])), mul(ay, ld(L.u[1]))), mul(az, ld(L.u[2])));
-    const vf py = add(add(mul(ax, ld(L.v[0])), mul(ay, ld(L.v[1]))), mul(az, ld(L.v[2])));
-    const vf pz = add(add(mul(ax, ld(L.d[0])), mul(ay, ld(L.d[1]))), mul(az, ld(L.d[2])));
-    const vf ps = vp[3];
-    const vi vidBiased = _mm256_xor_si256(vid, bias);
-
-    // The edge values d[k] = D(v -> r[k]) and their sides with the tie rule.
-    vf rz[3], rs[3], e[3], dk[3], pos[3];
-    vi rid[3];
-    for (int k = 0; k < 3; ++k) {
-      rz[k] = ld(L.rz[k]);
-      rs[k] = ld(L.rs[k]);
-      rid[k] = ldi(L.rid[k]);
-      e[k] = ld(L.e[k]);
-      dk[k] = sub(mul(px, ld(L.ry[k])), mul(py, ld(L.rx[k])));
-      const vf vFirst = asf(_mm256_cmpgt_epi32(rid[k], vidBiased));  // v.id < r[k].id, unsigned
-      const vf ge = PHOTIC_CMP(dk[k], zero, _CMP_GE_OQ);              // d >= 0
-      const vf nle = PHOTIC_CMP(dk[k], zero, _CMP_NLE_UQ);            // !(d <= 0)
-      pos[k] = blend(vFirst, nle, ge);
-    }
-    // which = 0, 1, 2 (walkStep's cases); none: ambiguous, left to walkStep.
-    const vf m0 = landnot(pos[1], pos[0]), m1 = landnot(pos[2], pos[1]), m2 = landnot(pos[0], pos[2]);
-    vf ok = land(lv, lor(m0, lor(m1, m2)));
-    // x = r[which+1], y = r[which], o = r[which+2].
-    auto pickX = [&](const vf* a) { return blend(m1, blend(m0, a[0], a[1]), a[2]); };
-    auto pickY = [&](const vf* a) { return blend(m2, blend(m1, a[0], a[1]), a[2]); };
-    const vi oid = _mm256_xor_si256(blendi(m2, blendi(m0, rid[0], rid[2]), rid[1]), bias);
-    const vf dX = pickX(dk), dY = pickY(dk), eY = pickY(e);
-    const vf xz = pickX(rz), xs = pickX(rs), yz = pickY(rz), ys = pickY(rs);
-    // The exit face: the local index of r[which+2] in the cell, and the neighbour across it.
-    vi nb = nbs[3];
-    for (int k = 2; k >= 0; --k) nb = blendi(ieq(q[k], oid), nb, nbs[k]);
-    ok = landnot(ok, ieq(nb, boundary));
-    const vi nbTet = _mm256_srli_epi32(nb, 2);
-    if (bitsBase) {
-      // 8 loads rather than a gather (see loadRows); lanes not ok read word 0.
-      _mm256_store_si256(reinterpret_cast<vi*>(off), _mm256_srli_epi32(blendi(ok, ci(0), nbTet), 5));
-      const vi word = _mm256_setr_epi32(bitsBase[off[0]], bitsBase[off[1]], bitsBase[off[2]], bitsBase[off[3]],
-                                        bitsBase[off[4]], bitsBase[off[5]], bitsBase[off[6]], bitsBase[off[7]]);
-      const vi bit = _mm256_and_si256(_mm256_srlv_epi32(word, _mm256_and_si256(nbTet, ci(31))), ci(1));
-      ok = land(ok, ieq(bit, ci(1)));
-    }
-    // crossing(v, x, y, d[ix], -e[iy], -d[iy]).
-    vf w0 = smax(neg(eY), zero), w1 = smax(neg(dY), zero), w2 = smax(dX, zero);
-    const vf sum = add(add(w0, w1), w2);
-    const vf flat = PHOTIC_CMP(sum, zero, _CMP_NGT_UQ);  // !(sum > 0)
-    const vf inv = _mm256_div_ps(one, sum);
-    const vf third = c(1.0f / 3.0f);
-    w0 = blend(flat, mul(w0, inv), third);
-    w1 = blend(flat, mul(w1, inv), third);
-    w2 = blend(flat, mul(w2, inv), third);
-    const vf tIn = ld(L.tIn), sIn = ld(L.sIn), tStart = ld(L.tStart);
-    vf tOut = add(add(mul(w0, pz), mul(w1, xz)), mul(w2, yz));
-    const vf sOut = add(add(mul(w0, ps), mul(w1, xs)), mul(w2, ys));
-    tOut = smax(tOut, tIn);
-    vf acc[4];
-    for (int k = 0; k < 4; ++k) acc[k] = ld(L.acc[k]);
-    const vi steps = ldi(L.steps);
-    ok = land(ok, asf(_mm256_cmpgt_epi32(maxSteps, steps)));  // ++steps > maxSteps: walkStep
-    ok = land(ok, PHOTIC_CMP(tOut, tStart, _CMP_GT_OQ));       // in front of the eye
-    ok = land(ok, PHOTIC_CMP(tIn, tStart, _CMP_NLT_UQ));       // not clipped at the eye
-    const vf accOk = PHOTIC_CMP(acc[3], et, _CMP_LT_OQ);        // composited at all
-    if constexpr (kIso) {
-      // A segment that crosses an isovalue is walkStep's (the hit's shading, the line test).
-      for (int k = 0; k < isoCount; ++k) {
-        const vf value = c(s.isosurfaces[size_t(k)].value);
-        ok = landnot(ok, _mm256_xor_ps(PHOTIC_CMP(sIn, value, _CMP_GE_OQ), PHOTIC_CMP(sOut, value, _CMP_GE_OQ)));
-      }
-    }
-    // okGeo: the lanes whose next cell the vector step takes (the walk's tests, not the
-    // integral's); ok: those of them whose segment it integrates too. The next cell is
-    // stored for all of okGeo, so that the next step's loads need not wait for this step's
-    // integral; the few lanes of okGeo but not ok have their segment integrated below as
-    // walkStep() integrates it.
-    vf okGeo;
-    vf done = zero, crossing = zero;  // early termination; into the next TF piece
-    vi j = ci(0);                     // that piece
-    PieceLanes Q;
-    bool anyCrossing = false;
-    if constexpr (kVolume) {
-      // The segment's integral: PreIntegrator::segment's fast paths, within the lane's piece or
-      // across one control point into the next piece; anything else is walkStep's.
-      const vf len = sub(tOut, tIn);
-      ok = land(ok, PHOTIC_CMP(len, zero, _CMP_GT_OQ));
-      okGeo = ok;
-      ok = land(ok, accOk);
-      _mm256_store_ps(L.segS, sIn);
-      _mm256_store_ps(L.segLen, len);
-      const PieceLanes P = PieceLanes::load(L.p);
-      const vf inPiece = land(PHOTIC_CMP(sOut, P.f[kLo], _CMP_GE_OQ), PHOTIC_CMP(sOut, P.f[kHi], _CMP_LT_OQ));
-      vf out[4];
-      vf segOk = land(inPiece, thinSegment(P, sIn, sOut, len, land(ok, inPiece), out));
-      crossing = landnot(ok, inPiece);
-      j = ldi(L.piece);
-      anyCrossing = bits(crossing) != 0;
-      if (anyCrossing) {
-        // Into the next piece up or down: split at the control point, each part by the series.
-        const vf up = PHOTIC_CMP(sOut, P.f[kHi], _CMP_GE_OQ);
-        j = _mm256_add_epi32(j, blendi(up, ci(-1), ci(1)));
-        const vf validJ = land(crossing, landnot(asf(_mm256_cmpgt_epi32(pieceCount, j)), asf(_mm256_cmpgt_epi32(ci(0), j))));
-        Q = PieceLanes::gather(pieceTable.data(), j, validJ);
-        const vf qIn = land(PHOTIC_CMP(sOut, Q.f[kLo], _CMP_GE_OQ), PHOTIC_CMP(sOut, Q.f[kHi], _CMP_LT_OQ));
-        const vf split = blend(up, P.f[kLo], P.f[kHi]);
-        const vf d0 = mul(len, _mm256_div_ps(sub(split, sIn), sub(sOut, sIn))), d1 = sub(len, d0);
-        const vf want = land(validJ, qIn);
-        vf front[4], back[4];
-        const vf frontOk = thinSegment(P, sIn, split, d0, want, front);
-        const vf backOk = thinSegment(Q, split, sOut, d1, want, back);
-        const vf crossOk = land(land(want, land(frontOk, backOk)),
-                                land(PHOTIC_CMP(d0, zero, _CMP_GT_OQ), PHOTIC_CMP(d1, zero, _CMP_GT_OQ)));
-        // front + (1 - front.a) back
-        const vf keepFront = sub(one, front[3]);
-        for (int k = 0; k < 4; ++k) out[k] = blend(crossing, out[k], add(front[k], mul(keepFront, back[k])));
-        segOk = lor(segOk, crossOk);
-      }
-      ok = land(ok, segOk);
-      // composite(acc, C): acc += (1 - acc.a) C.
-      const vf keep = sub(one, acc[3]);
-      for (int k = 0; k < 4; ++k) acc[k] = blend(ok, acc[k], add(acc[k], mul(keep, out[k])));
-      done = land(ok, PHOTIC_CMP(acc[3], et, _CMP_GE_OQ));
-    } else {
-      ok = land(ok, accOk);
-      okGeo = ok;
-    }
-    const vf moved = landnot(ok, done);
-    const int geoBits = bits(okGeo);
-
-    // Commit what the vector step did: the colour for the lanes ok; the step count, the next
-    // cell and the ring for the lanes okGeo (walkStep's ring update, per lane; of those, the
-    // lanes that end here are refilled before their state is read again).
-    const int okBits = bits(ok), doneBits = bits(done);
-    vectorSteps += uint64_t(__builtin_popcount(unsigned(okBits)));
-    for (int k = 0; k < 4; ++k) _mm256_store_ps(L.acc[k], acc[k]);  // changed in lanes ok only
-    sti(L.steps, okGeo, _mm256_add_epi32(steps, ci(1)));
-    sti(L.tet, okGeo, nbTet);
-    sti(L.face, okGeo, _mm256_and_si256(nb, ci(3)));
-    st(L.tIn, okGeo, tOut);
-    st(L.sIn, okGeo, sOut);
-    if (anyCrossing) {
-      const vf into = land(moved, crossing);
-      sti(L.piece, into, j);
-      for (int k = 0; k < kPieceFields; ++k) st(L.p.f[k], into, Q.f[k]);  // their new piece (into is in validJ)
-    }
-    // Slot k is r[io] (replaced by v, its edge becomes d[iy]) or r[ix] (its edge becomes -d[ix]).
-    const vf isO[3] = {m1, m2, m0}, isX[3] = {m2, m0, m1};
-    const vf negDX = neg(dX);
-    for (int k = 0; k < 3; ++k) {
-      const vf o = land(okGeo, isO[k]);
-      st(L.rx[k], o, px);
-      st(L.ry[k], o, py);
-      st(L.rz[k], o, pz);
-      st(L.rs[k], o, ps);
-      sti(L.rid[k], o, vidBiased);
-      st(L.e[k], land(okGeo, lor(isO[k], isX[k])), blend(isX[k], dY, negDX));
-    }
-    if constexpr (kIso) {
-      // pOut = (v, x, y) with the crossing's weights becomes the next cell's pIn.
-      const vi xid = _mm256_xor_si256(blendi(m1, blendi(m0, rid[0], rid[1]), rid[2]), bias);
-      const vi yid = _mm256_xor_si256(blendi(m2, blendi(m1, rid[0], rid[1]), rid[2]), bias);
-      sti(L.pg[0], okGeo, vid);
-      sti(L.pg[1], okGeo, xid);
-      sti(L.pg[2], okGeo, yid);
-      st(L.pw[0], okGeo, w0);
-      st(L.pw[1], okGeo, w1);
-      st(L.pw[2], okGeo, w2);
-    }
-    for (uint32_t m = uint32_t(doneBits); m; m &= m - 1) {
-      const int i = __builtin_ctz(m);
-      fromLane(i);
-      ++stats.earlyTerminated;
-      finish(i);
-      if (!fill(i)) live &= ~(1u << i);
-    }
-    // The other live lanes: this step by walkStep(), or for the lanes okGeo its segment alone.
-    for (uint32_t m = uint32_t(bits(lv)) & ~uint32_t(okBits); m; m &= m - 1) {
-      const int i = __builtin_ctz(m);
-      if constexpr (kVolume) {
-        if (geoBits & (1 << i)) {
-          // walkStep's integral of a segment in front of the eye without isosurface
-          // crossings; the lane already holds the next cell.
-          glm::vec4 a(L.acc[0][i], L.acc[1][i], L.acc[2][i], L.acc[3][i]);
-          int piece = L.piece[i];
-          ++stats.cellSteps;
-          if (a.a < s.earlyTermination) composite(a, pre_.segment(L.segS[i], L.sIn[i], L.segLen[i], piece));
-          if (a.a >= s.earlyTermination) {
-            fromLane(i);
-            walks[i].acc = a;
-            ++stats.earlyTerminated;
-            finish(i);
-            if (!fill(i)) live &= ~(1u << i);
-          } else {
-            for (int k = 0; k < 4; ++k) L.acc[k][i] = a[k];
-            putPiece(i, piece, L.sIn[i]);
-          }
-          continue;
-        }
-      }
-      fromLane(i);
-      if (walkStep<kVolume, kIso, false, false>(walks[i], s, view, region, entry, outs[i], stats, nullptr)) {
-        toLane(i);
-      } else {
-        finish(i);
-        if (!fill(i)) live &= ~(1u << i);
-      }
-    }
-  }
-  stats.cellSteps += vectorSteps;
-  stats.packetSteps += vectorSteps;
+// Four registers, each holding four lanes' rows of 4 words (lanes i, i + 4, i + 8, i + 12 in
+// its 128-bit quarters, i = 0-3), transposed: out[k] holds word k of lanes 0-15.
+inline void transposeRows(vf t0, vf t1, vf t2, vf t3, vf out[4]) {
+  const __m512d u0 = _mm512_castps_pd(_mm512_unpacklo_ps(t0, t1)), u1 = _mm512_castps_pd(_mm512_unpackhi_ps(t0, t1));
+  const __m512d u2 = _mm512_castps_pd(_mm512_unpacklo_ps(t2, t3)), u3 = _mm512_castps_pd(_mm512_unpackhi_ps(t2, t3));
+  out[0] = _mm512_castpd_ps(_mm512_unpacklo_pd(u0, u2));
+  out[1] = _mm512_castpd_ps(_mm512_unpackhi_pd(u0, u2));
+  out[2] = _mm512_castpd_ps(_mm512_unpacklo_pd(u1, u3));
+  out[3] = _mm512_castpd_ps(_mm512_unpackhi_pd(u1, u3));
 }
-#undef PHOTIC_CMP
+// Lane i's 4 words at base + off[i] by one 16-byte load each, transposed (see pk8).
+inline void loadRows(const float* base, const int32_t off[kW], vf out[4]) {
+  auto quad = [&](int i) {
+    vf r = _mm512_castps128_ps512(_mm_loadu_ps(base + off[i]));
+    r = _mm512_insertf32x4(r, _mm_loadu_ps(base + off[i + 4]), 1);
+    r = _mm512_insertf32x4(r, _mm_loadu_ps(base + off[i + 8]), 2);
+    return _mm512_insertf32x4(r, _mm_loadu_ps(base + off[i + 12]), 3);
+  };
+  transposeRows(quad(0), quad(1), quad(2), quad(3), out);
+}
+// The same for 32-byte records: lo[k] word k, hi[k] word 4 + k of lane i's record.
+inline void loadRecords(const int32_t* base, const int32_t off[kW], vi lo[4], vi hi[4]) {
+  auto rec = [&](int i) { return _mm256_load_ps(reinterpret_cast<const float*>(base + off[i])); };
+  vf l[4], h[4], lw[4], hw[4];
+  for (int i = 0; i < 4; ++i) {
+    // Records i and i + 4 in one register, i + 8 and i + 12 in another; then their low
+    // halves (lanes i, i + 4, i + 8, i + 12 by quarter) and their high halves.
+    const vf a = _mm512_insertf32x8(_mm512_castps256_ps512(rec(i)), rec(i + 4), 1);
+    const vf b = _mm512_insertf32x8(_mm512_castps256_ps512(rec(i + 8)), rec(i + 12), 1);
+    l[i] = _mm512_shuffle_f32x4(a, b, _MM_SHUFFLE(2, 0, 2, 0));
+    h[i] = _mm512_shuffle_f32x4(a, b, _MM_SHUFFLE(3, 1, 3, 1));
+  }
+  transposeRows(l[0], l[1], l[2], l[3], lw);
+  transposeRows(h[0], h[1], h[2], h[3], hw);
+  for (int k = 0; k < 4; ++k) {
+    lo[k] = _mm512_castps_si512(lw[k]);
+    hi[k] = _mm512_castps_si512(hw[k]);
+  }
+}
+inline vi loadWords(const int32_t* base, const int32_t off[kW]) {
+  return _mm512_i32gather_epi32(_mm512_load_si512(off), base, 4);
+}
+}  // namespace
+}  // namespace pk16
+#define PHOTIC_PK pk16
+#define PHOTIC_PK_TRACE tracePackets16
+#include "render/packet_walk.inc"
+#undef PHOTIC_PK_TRACE
+#undef PHOTIC_PK
 #pragma GCC diagnostic pop
 #pragma GCC pop_options
 #else
 template <bool kVolume, bool kIso>
-void Renderer::tracePackets(const Camera&, const RenderSettings&, const View&, const WalkRegion*,
-                            const EntryScene::Coverage&, int, int, int, int, Frame&, RenderStats&) const {
+void Renderer::tracePackets8(const Camera&, const RenderSettings&, const View&, const WalkRegion*,
+                             const EntryScene::Coverage&, int, int, int, int, Frame&, RenderStats&) const {
+  throw Error("the packet walk is not built for this platform");
+}
+template <bool kVolume, bool kIso>
+void Renderer::tracePackets16(const Camera&, const RenderSettings&, const View&, const WalkRegion*,
+                              const EntryScene::Coverage&, int, int, int, int, Frame&, RenderStats&) const {
   throw Error("the packet walk is not built for this platform");
 }
 #endif
@@ -1147,7 +847,7 @@ Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStat
   const int totalTiles = tilesX * tilesY;
   std::atomic<int> tilesDone{0};
   std::atomic_flag reporting = ATOMIC_FLAG_INIT;
-  const bool packets = usesPackets(s);
+  const int packets = packetWidth(s);
   tbb::parallel_for(tbb::blocked_range<int>(0, totalTiles, 1), [&](const tbb::blocked_range<int>& r) {
     for (int ti = r.begin(); ti != r.end(); ++ti) {
       RenderStats& st = tileStats[size_t(ti)];
@@ -1156,13 +856,20 @@ Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStat
       const int x1 = std::min(W, x0 + tile), y1 = std::min(H, y0 + tile);
       if (coverage.noneIn(x0, y0, x1, y1)) {
         st.rays += uint64_t(x1 - x0) * uint64_t(y1 - y0);  // no ray of the tile enters: background
-      } else if (packets) {
+      } else if (packets == 16) {
         if (!s.drawsVolume())
-          tracePackets<false, true>(camera, s, view, region.get(), coverage, x0, y0, x1, y1, frame, st);
+          tracePackets16<false, true>(camera, s, view, region.get(), coverage, x0, y0, x1, y1, frame, st);
         else if (!s.isosurfaces.empty())
-          tracePackets<true, true>(camera, s, view, region.get(), coverage, x0, y0, x1, y1, frame, st);
+          tracePackets16<true, true>(camera, s, view, region.get(), coverage, x0, y0, x1, y1, frame, st);
         else
-          tracePackets<true, false>(camera, s, view, region.get(), coverage, x0, y0, x1, y1, frame, st);
+          tracePackets16<true, false>(camera, s, view, region.get(), coverage, x0, y0, x1, y1, frame, st);
+      } else if (packets == 8) {
+        if (!s.drawsVolume())
+          tracePackets8<false, true>(camera, s, view, region.get(), coverage, x0, y0, x1, y1, frame, st);
+        else if (!s.isosurfaces.empty())
+          tracePackets8<true, true>(camera, s, view, region.get(), coverage, x0, y0, x1, y1, frame, st);
+        else
+          tracePackets8<true, false>(camera, s, view, region.get(), coverage, x0, y0, x1, y1, frame, st);
       } else {
       for (int y = y0; y < y1; ++y)
         for (int x = x0; x < x1; ++x) {
@@ -1196,6 +903,7 @@ Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStat
     }
   });
   for (const RenderStats& t : tileStats) stats.add(t);
+  stats.packetWidth = packets;
   stats.seconds += timer.seconds();
   return frame;
 }
@@ -1413,6 +1121,7 @@ RenderSettings makeRenderSettings(const SceneDesc& scene, const Normalization& n
   s.skipEmpty = scene.render.skipEmpty;
   s.skipMargin = scene.render.skipMargin;
   s.packets = scene.render.packets;
+  s.packetWidth = scene.render.packetWidth;
   s.coverageCull = scene.render.coverageCull;
   s.rasterEntry = scene.render.rasterEntry;
   return s;

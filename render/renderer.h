@@ -56,9 +56,13 @@ struct RenderSettings {
   int maxSteps = 1 << 20;
   bool skipEmpty = true;  // empty-space skipping (Renderer::WalkRegion)
   int skipMargin = 0;     // layers of skippable tets walked anyway around the walked ones
-  // The walk of volume-only frames 8 rays at a time in AVX2 lanes where the CPU has it
-  // (Renderer::tracePackets); the same image bit for bit as the one-ray walk.
+  // The walk several rays at a time in vector lanes where the CPU has them
+  // (render/packet_walk.inc); the same image bit for bit as the one-ray walk (but for rare
+  // line pixels: PelHint).
   bool packets = true;
+  // Its lanes: 0 the widest the CPU has (16 with AVX-512, 8 with AVX2), 8 or 16 to choose
+  // (16 where the CPU has no AVX-512: 8).
+  int packetWidth = 0;
   // Rays through pixels where no entry face's image reaches (EntryScene::coverage) skip
   // Embree's query: the same frame, fewer queries. Off only for the tests that compare.
   bool coverageCull = true;
@@ -91,6 +95,7 @@ struct RenderStats {
   uint64_t earlyTerminated = 0;
   uint64_t stepCapRays = 0;      // rays stopped by the step cap (a bug: see firstStepCapPixel)
   uint64_t packetSteps = 0;      // of cellSteps, those the vector walk took (the rest: one ray at a time)
+  int packetWidth = 0;           // its lanes (8 or 16; 0: no packet walk)
   PelStats pel;                  // photic extremum line work
   int firstStepCapX = -1, firstStepCapY = -1;
   uint32_t firstStepCapTet = kBoundary;
@@ -162,6 +167,10 @@ class Renderer {
   // settings uses it: settings.packets, and the table integrator when the volume is drawn.
   static bool packetsAvailable();
   bool usesPackets(const RenderSettings& settings) const;
+  // The packet walk's lanes on this CPU: 16 (AVX-512), 8 (AVX2) or 0 (none); and those a
+  // frame with these settings walks with (0: one ray at a time).
+  static int widestPackets();
+  int packetWidth(const RenderSettings& settings) const;
 
   // Empty-space skipping. The tets a frame must walk: those whose scalar range meets the
   // transfer function's non-zero attenuation (when the volume is drawn) or holds an isovalue.
@@ -220,8 +229,8 @@ class Renderer {
   void traceRay(const Ray& ray, float tStart, const RenderSettings& s, const View& view, const WalkRegion* region,
                 PixelOut& out, RenderStats& stats, std::vector<TraceStep>* log) const;
   // One ray's walk between two of its steps: traceRay() is beginWalk() and then walkStep()
-  // until it returns false; the packet walk (tracePackets) keeps 8 of them side by side and
-  // hands a lane to walkStep() for the steps its vector code does not take.
+  // until it returns false; the packet walk (tracePackets8, tracePackets16) keeps 8 or 16 of
+  // them side by side and hands a lane to walkStep() for the steps its vector code does not take.
   struct Walk;
   // firstFace: the face the raster found the ray enters by first (kBoundary: ask Embree).
   template <bool kIso>
@@ -232,12 +241,16 @@ class Renderer {
   template <bool kVolume, bool kIso, bool kLog, bool kChords>
   bool walkStep(Walk& w, const RenderSettings& s, const View& view, const WalkRegion* region, const EntryScene& entry,
                 PixelOut& out, RenderStats& stats, std::vector<TraceStep>* log) const;
-  // The pixels [x0, x1) x [y0, y1) of a frame that usesPackets(), 8 rays at a time.
-  struct Lanes;
+  // The pixels [x0, x1) x [y0, y1) of a frame that usesPackets(), 8 rays at a time (AVX2)
+  // or 16 (AVX-512): render/packet_walk.inc.
   template <bool kVolume, bool kIso>
-  void tracePackets(const Camera& camera, const RenderSettings& s, const View& view, const WalkRegion* region,
-                    const EntryScene::Coverage& coverage, int x0, int y0, int x1, int y1, Frame& frame,
-                    RenderStats& stats) const;
+  void tracePackets8(const Camera& camera, const RenderSettings& s, const View& view, const WalkRegion* region,
+                     const EntryScene::Coverage& coverage, int x0, int y0, int x1, int y1, Frame& frame,
+                     RenderStats& stats) const;
+  template <bool kVolume, bool kIso>
+  void tracePackets16(const Camera& camera, const RenderSettings& s, const View& view, const WalkRegion* region,
+                      const EntryScene::Coverage& coverage, int x0, int y0, int x1, int y1, Frame& frame,
+                      RenderStats& stats) const;
   void dispatch(const Ray& ray, float tStart, const RenderSettings& s, const View& view, const WalkRegion* region,
                 PixelOut& out, RenderStats& stats, std::vector<TraceStep>* log) const;
   float startDistance(const Ray& ray) const;

@@ -402,6 +402,8 @@ TEST(SceneErrors, ValuesOutOfRange) {
       {"{\"render\": {\"table_size\": 8192}}", "render.table_size must be in [16, 4096], found 8192"},
       {"{\"render\": {\"tile_size\": 0}}", "render.tile_size must be in [1, 1024], found 0"},
       {"{\"render\": {\"max_steps\": 0}}", "render.max_steps must be in [1, 2147483647], found 0"},
+      {"{\"render\": {\"packet_width\": 12}}",
+       "render.packet_width must be 0 (the widest the CPU has), 8 or 16, found 12"},
       {"{\"isosurfaces\": [{\"opacity\": -0.5}]}", "isosurfaces.0.opacity must be in [0, 1], found -0.5"},
       {"{\"isosurfaces\": [{\"color\": [0, 1.5, 0]}]}", "isosurfaces.0.color.1 must be in [0, 1], found 1.5"},
       {"{\"lights\": [{\"intensity\": -1}]}", "lights.0.intensity must be >= 0, found -1"},

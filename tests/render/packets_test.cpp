@@ -1,10 +1,11 @@
-// The packet walk (Renderer::tracePackets: 8 rays in AVX2 lanes) against the one-ray walk:
-// the same frame bit for bit and the same counters, on generated meshes and on shared data
-// sets, with every case the vector step hands back to walkStep (mesh and walked-part
-// boundaries, control points, thick segments, the eye inside the mesh, early termination,
-// the step cap). And the coverage cull (EntryScene::Coverage: rays that cannot enter skip
-// Embree's query) on and off: the same frame, fewer queries; and the first entries by its
-// raster (Coverage::entries) against Embree's: the same faces, nearly the same frame.
+// The packet walk (render/packet_walk.inc: 8 rays in AVX2 lanes, 16 in AVX-512 lanes) against
+// the one-ray walk: the same frame bit for bit and the same counters at each width the CPU
+// has, on generated meshes and on shared data sets, with every case the vector step hands
+// back to walkStep (mesh and walked-part boundaries, control points, thick segments, the eye
+// inside the mesh, early termination, the step cap). And the coverage cull
+// (EntryScene::Coverage: rays that cannot enter skip Embree's query) on and off: the same
+// frame, fewer queries; and the first entries by its raster (Coverage::entries) against
+// Embree's: the same faces, nearly the same frame.
 #include <gtest/gtest.h>
 
 #include <tbb/global_control.h>
@@ -67,15 +68,30 @@ std::pair<RenderStats, RenderStats> expectSameBits(const Renderer& renderer, con
   return {off, on};
 }
 
-// Renders with packets on and off and expects the same bits and counters; returns the share
-// of the cell steps the vector walk took.
+// The packet widths this CPU runs (none without AVX2: then both walks are the one-ray walk).
+std::vector<int> packetWidths() {
+  std::vector<int> widths;
+  if (Renderer::widestPackets() >= 8) widths.push_back(8);
+  if (Renderer::widestPackets() >= 16) widths.push_back(16);
+  return widths;
+}
+
+// Renders with packets on and off and expects the same bits and counters, at every packet
+// width the CPU has; returns the share of the cell steps the vector walk took at the widest.
 double expectSameFrame(const Renderer& renderer, const Camera& cam, RenderSettings s, const std::string& what) {
-  const auto [one, packed] = expectSameBits(renderer, cam, s, &RenderSettings::packets, what);
-  s.packets = true;
-  EXPECT_EQ(one.packetSteps, 0u) << what;
-  EXPECT_EQ(renderer.usesPackets(s), Renderer::packetsAvailable()) << what;
-  EXPECT_EQ(one.entryQueries, packed.entryQueries) << what;
-  return packed.cellSteps ? double(packed.packetSteps) / double(packed.cellSteps) : 0.0;
+  double share = 0.0;
+  for (int width : packetWidths().empty() ? std::vector<int>{0} : packetWidths()) {
+    s.packetWidth = width;
+    const std::string run = what + ", " + std::to_string(width) + " lanes";
+    const auto [one, packed] = expectSameBits(renderer, cam, s, &RenderSettings::packets, run);
+    s.packets = true;
+    EXPECT_EQ(one.packetSteps, 0u) << run;
+    EXPECT_EQ(renderer.usesPackets(s), Renderer::packetsAvailable()) << run;
+    EXPECT_EQ(renderer.packetWidth(s), width) << run;
+    EXPECT_EQ(one.entryQueries, packed.entryQueries) << run;
+    share = packed.cellSteps ? double(packed.packetSteps) / double(packed.cellSteps) : 0.0;
+  }
+  return share;
 }
 
 // The coverage cull (EntryScene::Coverage) on and off: the same frame; returns the queries
@@ -340,6 +356,14 @@ TEST(Packets, NotUsedWhereTheyDoNotApply) {
   EXPECT_FALSE(fx.renderer->usesPackets(s));  // nothing to draw
   s.isosurfaces = {IsoSpec{0.0f, glm::vec3(0.9f), 0.5f, {}}};
   EXPECT_EQ(fx.renderer->usesPackets(s), Renderer::packetsAvailable());  // isosurfaces alone: no integral
+  // The width: the widest the CPU has unless 8 is asked for; 16 without AVX-512 is 8.
+  EXPECT_EQ(fx.renderer->packetWidth(s), Renderer::widestPackets());
+  s.packetWidth = 8;
+  EXPECT_EQ(fx.renderer->packetWidth(s), Renderer::packetsAvailable() ? 8 : 0);
+  s.packetWidth = 16;
+  EXPECT_EQ(fx.renderer->packetWidth(s), Renderer::widestPackets());
+  s.packets = false;
+  EXPECT_EQ(fx.renderer->packetWidth(s), 0);
 }
 
 // Non-convex meshes (re-entries through Embree), slivers, meshes from files.

@@ -1,0 +1,480 @@
+// The packet walk's body, written once for any lane width (no include guard: meant to be
+// included more than once). renderer.cpp includes it once per instruction set, each time
+// inside that set's `#pragma GCC target` region and after the set's primitives, with
+//   PHOTIC_PK        the namespace of the primitives (pk8: AVX2, pk16: AVX-512), which
+//                    defines kW (the lanes), vf, vi, vm (float, int and mask vectors) and the
+//                    operations below on them;
+//   PHOTIC_PK_TRACE  the Renderer member this defines (tracePackets8, tracePackets16).
+// The primitives are the same IEEE operations at every width, so each width gives the one-ray
+// walk's images bit for bit (tests/render/packets_test.cpp runs every width the CPU has).
+
+namespace PHOTIC_PK {
+namespace {
+
+// PreIntegrator::Piece by fields, each an array of kW lanes.
+struct alignas(kW * 4) PieceSlots {
+  float f[kPieceFields][kW];
+};
+
+// The lanes' state, one array of kW per quantity (structure of arrays).
+struct alignas(kW * 4) Lanes {
+  using F = float[kW];
+  using U = int32_t[kW];
+  F o[3], u[3], v[3], d[3];      // the ray frame
+  F rx[3], ry[3], rz[3], rs[3];  // the ring: projection, depth, scalar
+  U rid[3];                      // vertex ids, biased by 2^31 (the compares are signed)
+  F e[3];
+  U tet, face, steps;
+  F tIn, sIn, tStart;
+  U pg[3];  // the entry point as walkStep's FacePoint: vertex ids and weights (isosurface normals)
+  F pw[3];
+  F acc[4];
+  U piece;         // the TF piece of sIn
+  F segS, segLen;  // the last vector step's segment: its start scalar and length
+  PieceSlots p;    // its record
+};
+
+// A piece per lane in registers.
+struct PieceLanes {
+  vf f[kPieceFields];
+  static PieceLanes load(const PieceSlots& slots) {
+    PieceLanes p;
+    for (int k = 0; k < kPieceFields; ++k) p.f[k] = ld(slots.f[k]);
+    return p;
+  }
+  // Piece j[i] of the table (one row of kPieceFields floats per piece) in lanes m, one lane at
+  // a time, each field broadcast from the row and blended into its lane (the other lanes are
+  // 0): in a vector step only one or two lanes cross into a new piece, 13 gathers cost far
+  // more than their few loads, and lanes written to memory one by one and read back as
+  // vectors would wait for the stores to retire.
+  static PieceLanes gather(const PieceRow* table, vi j, vm m) {
+    alignas(64) int32_t index[kW];
+    storei(index, j);
+    PieceLanes p;
+    for (int k = 0; k < kPieceFields; ++k) p.f[k] = c(0.0f);
+    for (unsigned b = bits(m); b; b &= b - 1) {
+      const int i = __builtin_ctz(b);
+      const vm lane = laneMask(i);
+      const PieceRow& row = table[index[i]];
+      for (int k = 0; k < kPieceFields; ++k) p.f[k] = blend(lane, p.f[k], c(row.f[k]));
+    }
+    return p;
+  }
+};
+
+// PreIntegrator::thinSegment by lanes, operation for operation: the colour and alpha of piece
+// p's segment from scalar sf to sb over length len, and the lanes where the series applies
+// (a transparent piece, or both optical depths below kThinPiece). want: the lanes that count
+// (the longer series is computed only when one of them needs it).
+[[gnu::always_inline]] inline vm thinSegment(const PieceLanes& p, vf sf, vf sb, vf len, vm want, vf out[4]) {
+  const vf one = c(1.0f);
+  const vm clear = signs(p.f[kClear]);
+  const vf uf = mul(sub(sf, p.f[kBase]), p.f[kInv]), ub = mul(sub(sb, p.f[kBase]), p.f[kInv]);
+  const vf a = mul(add(p.f[kTau0], mul(uf, p.f[kDtau])), len), b = mul(add(p.f[kTau0], mul(ub, p.f[kDtau])), len);
+  const vf kThin = c(detail::kThinPiece), kThinner = c(detail::kThinnerPiece);
+  const vm thin = land(cmp<_CMP_LT_OQ>(a, kThin), cmp<_CMP_LT_OQ>(b, kThin));
+  const vm thinner = land(cmp<_CMP_LT_OQ>(a, kThinner), cmp<_CMP_LT_OQ>(b, kThinner));
+  const vf x = mul(c(0.5f), add(a, b));
+  // alpha = x (1 - x (0.5 - x / 6)), Psi by detail::thinnerPsi.
+  vf alpha = mul(x, sub(one, mul(x, sub(c(0.5f), mul(x, c(1.0f / 6.0f))))));
+  vf psi = add(add(one, mul(b, add(c(-1.0f / 6.0f), mul(b, c(1.0f / 40.0f))))),
+               mul(a, add(add(c(-1.0f / 3.0f), mul(b, c(3.0f / 40.0f))), mul(a, c(1.0f / 15.0f)))));
+  const vm thick = landnot(landnot(land(want, thin), clear), thinner);
+  if (bits(thick)) {
+    // The longer series (detail::thinPsi) between kThinnerPiece and kThinPiece.
+    const vf alpha5 =
+        mul(x, sub(one, mul(x, sub(c(0.5f), mul(x, sub(c(1.0f / 6.0f), mul(x, sub(c(1.0f / 24.0f), mul(x, c(1.0f / 120.0f))))))))));
+    const vf p0 = add(one, mul(b, add(c(-1.0f / 6.0f), mul(b, sub(c(1.0f / 40.0f), mul(b, c(1.0f / 336.0f)))))));
+    const vf p1 = add(c(-1.0f / 3.0f), mul(b, sub(c(3.0f / 40.0f), mul(b, c(1.0f / 84.0f)))));
+    const vf p2 = sub(c(1.0f / 15.0f), mul(b, c(29.0f / 1680.0f)));
+    const vf psi5 = add(p0, mul(a, add(p1, mul(a, sub(p2, mul(a, c(1.0f / 105.0f)))))));
+    alpha = blend(thick, alpha, alpha5);
+    psi = blend(thick, psi, psi5);
+  }
+  const vf zeta = sub(one, alpha);
+  psi = smin(smax(psi, zeta), one);
+  // cf (1 - psi) + cb (psi - zeta) with cf, cb = c0 + u dc; a transparent piece gives 0.
+  const vf kc = add(mul(uf, sub(one, psi)), mul(ub, sub(psi, zeta)));
+  const vf zero = c(0.0f);
+  for (int k = 0; k < 3; ++k) out[k] = blend(clear, add(mul(p.f[kC0 + k], alpha), mul(p.f[kDc + k], kc)), zero);
+  out[3] = blend(clear, alpha, zero);
+  return lor(clear, thin);
+}
+
+}  // namespace
+}  // namespace PHOTIC_PK
+
+template <bool kVolume, bool kIso>
+void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, const View& view,
+                               const WalkRegion* region, const EntryScene::Coverage& coverage, int x0, int y0, int x1,
+                               int y1, Frame& frame, RenderStats& stats) const {
+  using namespace PHOTIC_PK;
+  constexpr int N = kW;
+  constexpr uint32_t kBias = 0x80000000u;
+  const EntryScene& entry = entryOf(region);
+  const int tileW = x1 - x0, count = (x1 - x0) * (y1 - y0);
+  const glm::vec4 bg = s.background;
+  Lanes L{};
+  Walk walks[N];
+  PixelOut outs[N];
+  // One hint for the line test (PelHint) for all lanes: the lanes' schedule is fixed per
+  // tile, so the result stays independent of the thread count.
+  PelHint hint;
+  const int isoCount = kIso ? static_cast<int>(s.isosurfaces.size()) : 0;
+  int pixel[N];
+  int next = 0;
+  int firstCap = -1;  // the tile's first pixel (in pixel order) stopped by the step cap
+  // The TF's pieces, one row of fields (PieceField) each, for the lanes' loads.
+  const size_t pieces = size_t(pre_.pieceCount());
+  std::vector<PieceRow> pieceTable(pieces);
+  for (size_t i = 0; i < pieces; ++i) {
+    const PreIntegrator::Piece& p = pre_.piece(int(i));
+    const float clearBits = p.transparent ? -std::numeric_limits<float>::quiet_NaN() : 0.0f;  // sign set: a mask
+    const float fields[kPieceFields] = {p.lo,    p.hi,    p.base,  p.inv,   p.tau0,  p.dtau,   p.c0.x,
+                                        p.c0.y,  p.c0.z,  p.dc.x,  p.dc.y,  p.dc.z,  clearBits};
+    for (int k = 0; k < kPieceFields; ++k) pieceTable[i].f[k] = fields[k];
+  }
+  const vi pieceCount = ci(int(pieces));
+
+  auto storePixel = [&](int p, const PixelOut& out) {
+    const int x = x0 + p % tileW, y = y0 + p / tileW;
+    if (out.stepCap) {
+      ++stats.stepCapRays;
+      if (firstCap < 0 || p < firstCap) {
+        firstCap = p;
+        stats.firstStepCapX = x;
+        stats.firstStepCapY = y;
+        stats.firstStepCapTet = out.stepCapTet;
+      }
+    }
+    writePixel(frame, size_t(y) * size_t(frame.width) + size_t(x), out, bg);
+  };
+  // Lane i's TF piece, looked up from the scalar sIn when not known (-1), and its record.
+  auto putPiece = [&](int i, int& piece, float sIn) {
+    if (piece < 0) piece = pre_.pieceOf(sIn);
+    L.piece[i] = piece;
+    for (int k = 0; k < kPieceFields; ++k) L.p.f[k][i] = pieceTable[size_t(piece)].f[k];
+  };
+  // Lane i from walks[i], its piece looked up when not known.
+  auto toLane = [&](int i) {
+    Walk& w = walks[i];
+    for (int k = 0; k < 3; ++k) {
+      L.o[k][i] = w.frame.o[k];
+      L.u[k][i] = w.frame.u[k];
+      L.v[k][i] = w.frame.v[k];
+      L.d[k][i] = w.frame.d[k];
+      L.rx[k][i] = w.r[k].p.x;
+      L.ry[k][i] = w.r[k].p.y;
+      L.rz[k][i] = w.r[k].p.z;
+      L.rs[k][i] = w.r[k].s;
+      L.rid[k][i] = int32_t(w.r[k].id ^ kBias);
+      L.e[k][i] = w.e[k];
+    }
+    L.tet[i] = int32_t(w.tet);
+    L.face[i] = w.entryFace;
+    L.steps[i] = w.steps;
+    L.tIn[i] = w.tIn;
+    L.sIn[i] = w.sIn;
+    L.tStart[i] = w.tStart;
+    for (int k = 0; k < 4; ++k) L.acc[k][i] = w.acc[k];
+    if constexpr (kIso)
+      for (int k = 0; k < 3; ++k) {
+        L.pg[k][i] = int32_t(w.pIn.g[k]);
+        L.pw[k][i] = w.pIn.w[k];
+      }
+    if constexpr (!kVolume) return;
+    // segment() with the piece unknown looks it up from the segment's start: the same piece.
+    putPiece(i, w.piece, w.sIn);
+  };
+  // walks[i] from lane i (what the vector steps change).
+  auto fromLane = [&](int i) {
+    Walk& w = walks[i];
+    for (int k = 0; k < 3; ++k) {
+      w.r[k] = RayVertex{uint32_t(L.rid[k][i]) ^ kBias, glm::vec3(L.rx[k][i], L.ry[k][i], L.rz[k][i]), L.rs[k][i]};
+      w.e[k] = L.e[k][i];
+    }
+    w.tet = uint32_t(L.tet[i]);
+    w.entryFace = L.face[i];
+    w.steps = L.steps[i];
+    w.tIn = L.tIn[i];
+    w.sIn = L.sIn[i];
+    w.piece = L.piece[i];
+    for (int k = 0; k < 4; ++k) w.acc[k] = L.acc[k][i];
+    if constexpr (kIso)
+      for (int k = 0; k < 3; ++k) {
+        w.pIn.g[k] = uint32_t(L.pg[k][i]);
+        w.pIn.w[k] = L.pw[k][i];
+      }
+  };
+  // The ray of the tile's next pixel into lane i; false when the tile has no more.
+  auto fill = [&](int i) {
+    while (next < count) {
+      const int p = next++;
+      ++stats.rays;
+      const int x = x0 + p % tileW, y = y0 + p / tileW;
+      const float farthest = coverage.farthest(x, y);
+      if (farthest == -INFINITY) continue;  // no entry: the background render() filled in
+      walks[i] = Walk{};
+      outs[i] = PixelOut{};
+      outs[i].pelHint = &hint;
+      outs[i].farthestEntry = farthest;
+      const Ray ray = camera.ray(x + 0.5, y + 0.5);
+      const float back = startDistance(ray);
+      outs[i].firstFace = coverage.entry(x, y);
+      if (beginWalk<kIso>(Ray{ray.origin - back * ray.direction, ray.direction}, back, entry, outs[i].firstFace,
+                          walks[i], stats)) {
+        pixel[i] = p;
+        toLane(i);
+        return true;
+      }
+      storePixel(p, outs[i]);
+    }
+    return false;
+  };
+  auto finish = [&](int i) {
+    const Walk& w = walks[i];
+    outs[i].acc = w.acc;
+    stats.cellSteps += w.cellSteps;
+    stats.behindEyeSteps += w.behindEye;
+    stats.ambiguousExits += w.ambiguous;
+    storePixel(pixel[i], outs[i]);
+  };
+
+  uint32_t live = 0;
+  for (int i = 0; i < N; ++i)
+    if (fill(i)) live |= 1u << i;
+
+  const int* const cellBase = reinterpret_cast<const int*>(cells_.data());
+  const float* const vertBase = reinterpret_cast<const float*>(vertices_.data());
+  const int* const bitsBase = region ? reinterpret_cast<const int*>(region->walkBits.data()) : nullptr;
+  const vf zero = c(0.0f), one = c(1.0f), et = c(s.earlyTermination);
+  const vi maxSteps = ci(s.maxSteps), boundary = ci(int(kBoundary)), bias = ci(int(kBias));
+  uint64_t vectorSteps = 0;
+
+  while (live) {
+    const vm lv = liveMask(live);
+    // The cell's vertex ids and the new vertex v (the one opposite the entry face).
+    // Lanes that are not live read record 0 and vertex 0 (their values are not used).
+    const vi face = ldi(L.face);
+    alignas(64) int32_t off[N];
+    storei(off, isll<3>(blendi(lv, ci(0), ldi(L.tet))));  // 8 words each
+    vi q[4], nbs[4];
+    loadRecords(cellBase, off, q, nbs);
+    vi vid = q[0];
+    vid = blendi(ieq(face, ci(1)), vid, q[1]);
+    vid = blendi(ieq(face, ci(2)), vid, q[2]);
+    vid = blendi(ieq(face, ci(3)), vid, q[3]);
+    storei(off, isll<2>(blendi(lv, ci(0), vid)));  // 4 floats each
+    vf vp[4];
+    loadRows(vertBase, off, vp);
+    // Projected into each lane's frame: glm::dot(p - o, axis) = (a.x ax.x + a.y ax.y) + a.z ax.z.
+    const vf ax = sub(vp[0], ld(L.o[0])), ay = sub(vp[1], ld(L.o[1])), az = sub(vp[2], ld(L.o[2]));
+    const vf px = add(add(mul(ax, ld(L.u[0])), mul(ay, ld(L.u[1]))), mul(az, ld(L.u[2])));
+    const vf py = add(add(mul(ax, ld(L.v[0])), mul(ay, ld(L.v[1]))), mul(az, ld(L.v[2])));
+    const vf pz = add(add(mul(ax, ld(L.d[0])), mul(ay, ld(L.d[1]))), mul(az, ld(L.d[2])));
+    const vf ps = vp[3];
+    const vi vidBiased = ixor(vid, bias);
+
+    // The edge values d[k] = D(v -> r[k]) and their sides with the tie rule.
+    vf rz[3], rs[3], e[3], dk[3];
+    vm pos[3];
+    vi rid[3];
+    for (int k = 0; k < 3; ++k) {
+      rz[k] = ld(L.rz[k]);
+      rs[k] = ld(L.rs[k]);
+      rid[k] = ldi(L.rid[k]);
+      e[k] = ld(L.e[k]);
+      dk[k] = sub(mul(px, ld(L.ry[k])), mul(py, ld(L.rx[k])));
+      const vm vFirst = igt(rid[k], vidBiased);           // v.id < r[k].id, unsigned
+      const vm ge = cmp<_CMP_GE_OQ>(dk[k], zero);         // d >= 0
+      const vm nle = cmp<_CMP_NLE_UQ>(dk[k], zero);       // !(d <= 0)
+      pos[k] = mblend(vFirst, nle, ge);
+    }
+    // which = 0, 1, 2 (walkStep's cases); none: ambiguous, left to walkStep.
+    const vm m0 = landnot(pos[1], pos[0]), m1 = landnot(pos[2], pos[1]), m2 = landnot(pos[0], pos[2]);
+    vm ok = land(lv, lor(m0, lor(m1, m2)));
+    // x = r[which+1], y = r[which], o = r[which+2].
+    auto pickX = [&](const vf* a) { return blend(m1, blend(m0, a[0], a[1]), a[2]); };
+    auto pickY = [&](const vf* a) { return blend(m2, blend(m1, a[0], a[1]), a[2]); };
+    const vi oid = ixor(blendi(m2, blendi(m0, rid[0], rid[2]), rid[1]), bias);
+    const vf dX = pickX(dk), dY = pickY(dk), eY = pickY(e);
+    const vf xz = pickX(rz), xs = pickX(rs), yz = pickY(rz), ys = pickY(rs);
+    // The exit face: the local index of r[which+2] in the cell, and the neighbour across it.
+    vi nb = nbs[3];
+    for (int k = 2; k >= 0; --k) nb = blendi(ieq(q[k], oid), nb, nbs[k]);
+    ok = landnot(ok, ieq(nb, boundary));
+    const vi nbTet = isrl<2>(nb);
+    if (bitsBase) {
+      // Lanes not ok read word 0.
+      storei(off, isrl<5>(blendi(ok, ci(0), nbTet)));
+      const vi word = loadWords(bitsBase, off);
+      const vi bit = iand(isrlv(word, iand(nbTet, ci(31))), ci(1));
+      ok = land(ok, ieq(bit, ci(1)));
+    }
+    // crossing(v, x, y, d[ix], -e[iy], -d[iy]).
+    vf w0 = smax(neg(eY), zero), w1 = smax(neg(dY), zero), w2 = smax(dX, zero);
+    const vf sum = add(add(w0, w1), w2);
+    const vm flat = cmp<_CMP_NGT_UQ>(sum, zero);  // !(sum > 0)
+    const vf inv = div(one, sum);
+    const vf third = c(1.0f / 3.0f);
+    w0 = blend(flat, mul(w0, inv), third);
+    w1 = blend(flat, mul(w1, inv), third);
+    w2 = blend(flat, mul(w2, inv), third);
+    const vf tIn = ld(L.tIn), sIn = ld(L.sIn), tStart = ld(L.tStart);
+    vf tOut = add(add(mul(w0, pz), mul(w1, xz)), mul(w2, yz));
+    const vf sOut = add(add(mul(w0, ps), mul(w1, xs)), mul(w2, ys));
+    tOut = smax(tOut, tIn);
+    vf acc[4];
+    for (int k = 0; k < 4; ++k) acc[k] = ld(L.acc[k]);
+    const vi steps = ldi(L.steps);
+    ok = land(ok, igt(maxSteps, steps));           // ++steps > maxSteps: walkStep
+    ok = land(ok, cmp<_CMP_GT_OQ>(tOut, tStart));   // in front of the eye
+    ok = land(ok, cmp<_CMP_NLT_UQ>(tIn, tStart));   // not clipped at the eye
+    const vm accOk = cmp<_CMP_LT_OQ>(acc[3], et);   // composited at all
+    if constexpr (kIso) {
+      // A segment that crosses an isovalue is walkStep's (the hit's shading, the line test).
+      for (int k = 0; k < isoCount; ++k) {
+        const vf value = c(s.isosurfaces[size_t(k)].value);
+        ok = landnot(ok, lxor(cmp<_CMP_GE_OQ>(sIn, value), cmp<_CMP_GE_OQ>(sOut, value)));
+      }
+    }
+    // okGeo: the lanes whose next cell the vector step takes (the walk's tests, not the
+    // integral's); ok: those of them whose segment it integrates too. The next cell is
+    // stored for all of okGeo, so that the next step's loads need not wait for this step's
+    // integral; the few lanes of okGeo but not ok have their segment integrated below as
+    // walkStep() integrates it.
+    vm okGeo;
+    vm done = mnone(), crossing = mnone();  // early termination; into the next TF piece
+    vi j = ci(0);                           // that piece
+    PieceLanes Q;
+    bool anyCrossing = false;
+    if constexpr (kVolume) {
+      // The segment's integral: PreIntegrator::segment's fast paths, within the lane's piece or
+      // across one control point into the next piece; anything else is walkStep's.
+      const vf len = sub(tOut, tIn);
+      ok = land(ok, cmp<_CMP_GT_OQ>(len, zero));
+      okGeo = ok;
+      ok = land(ok, accOk);
+      store(L.segS, sIn);
+      store(L.segLen, len);
+      const PieceLanes P = PieceLanes::load(L.p);
+      const vm inPiece = land(cmp<_CMP_GE_OQ>(sOut, P.f[kLo]), cmp<_CMP_LT_OQ>(sOut, P.f[kHi]));
+      vf out[4];
+      vm segOk = land(inPiece, thinSegment(P, sIn, sOut, len, land(ok, inPiece), out));
+      crossing = landnot(ok, inPiece);
+      j = ldi(L.piece);
+      anyCrossing = bits(crossing) != 0;
+      if (anyCrossing) {
+        // Into the next piece up or down: split at the control point, each part by the series.
+        const vm up = cmp<_CMP_GE_OQ>(sOut, P.f[kHi]);
+        j = iadd(j, blendi(up, ci(-1), ci(1)));
+        const vm validJ = land(crossing, landnot(igt(pieceCount, j), igt(ci(0), j)));
+        Q = PieceLanes::gather(pieceTable.data(), j, validJ);
+        const vm qIn = land(cmp<_CMP_GE_OQ>(sOut, Q.f[kLo]), cmp<_CMP_LT_OQ>(sOut, Q.f[kHi]));
+        const vf split = blend(up, P.f[kLo], P.f[kHi]);
+        const vf d0 = mul(len, div(sub(split, sIn), sub(sOut, sIn))), d1 = sub(len, d0);
+        const vm want = land(validJ, qIn);
+        vf front[4], back[4];
+        const vm frontOk = thinSegment(P, sIn, split, d0, want, front);
+        const vm backOk = thinSegment(Q, split, sOut, d1, want, back);
+        const vm crossOk =
+            land(land(want, land(frontOk, backOk)), land(cmp<_CMP_GT_OQ>(d0, zero), cmp<_CMP_GT_OQ>(d1, zero)));
+        // front + (1 - front.a) back
+        const vf keepFront = sub(one, front[3]);
+        for (int k = 0; k < 4; ++k) out[k] = blend(crossing, out[k], add(front[k], mul(keepFront, back[k])));
+        segOk = lor(segOk, crossOk);
+      }
+      ok = land(ok, segOk);
+      // composite(acc, C): acc += (1 - acc.a) C.
+      const vf keep = sub(one, acc[3]);
+      for (int k = 0; k < 4; ++k) acc[k] = blend(ok, acc[k], add(acc[k], mul(keep, out[k])));
+      done = land(ok, cmp<_CMP_GE_OQ>(acc[3], et));
+    } else {
+      ok = land(ok, accOk);
+      okGeo = ok;
+    }
+    const vm moved = landnot(ok, done);
+    const unsigned geoBits = bits(okGeo);
+
+    // Commit what the vector step did: the colour for the lanes ok; the step count, the next
+    // cell and the ring for the lanes okGeo (walkStep's ring update, per lane; of those, the
+    // lanes that end here are refilled before their state is read again).
+    const unsigned okBits = bits(ok), doneBits = bits(done);
+    vectorSteps += uint64_t(__builtin_popcount(okBits));
+    for (int k = 0; k < 4; ++k) store(L.acc[k], acc[k]);  // changed in lanes ok only
+    sti(L.steps, okGeo, iadd(steps, ci(1)));
+    sti(L.tet, okGeo, nbTet);
+    sti(L.face, okGeo, iand(nb, ci(3)));
+    st(L.tIn, okGeo, tOut);
+    st(L.sIn, okGeo, sOut);
+    if (anyCrossing) {
+      const vm into = land(moved, crossing);
+      sti(L.piece, into, j);
+      for (int k = 0; k < kPieceFields; ++k) st(L.p.f[k], into, Q.f[k]);  // their new piece (into is in validJ)
+    }
+    // Slot k is r[io] (replaced by v, its edge becomes d[iy]) or r[ix] (its edge becomes -d[ix]).
+    const vm isO[3] = {m1, m2, m0}, isX[3] = {m2, m0, m1};
+    const vf negDX = neg(dX);
+    for (int k = 0; k < 3; ++k) {
+      const vm o = land(okGeo, isO[k]);
+      st(L.rx[k], o, px);
+      st(L.ry[k], o, py);
+      st(L.rz[k], o, pz);
+      st(L.rs[k], o, ps);
+      sti(L.rid[k], o, vidBiased);
+      st(L.e[k], land(okGeo, lor(isO[k], isX[k])), blend(isX[k], dY, negDX));
+    }
+    if constexpr (kIso) {
+      // pOut = (v, x, y) with the crossing's weights becomes the next cell's pIn.
+      const vi xid = ixor(blendi(m1, blendi(m0, rid[0], rid[1]), rid[2]), bias);
+      const vi yid = ixor(blendi(m2, blendi(m1, rid[0], rid[1]), rid[2]), bias);
+      sti(L.pg[0], okGeo, vid);
+      sti(L.pg[1], okGeo, xid);
+      sti(L.pg[2], okGeo, yid);
+      st(L.pw[0], okGeo, w0);
+      st(L.pw[1], okGeo, w1);
+      st(L.pw[2], okGeo, w2);
+    }
+    for (uint32_t m = doneBits; m; m &= m - 1) {
+      const int i = __builtin_ctz(m);
+      fromLane(i);
+      ++stats.earlyTerminated;
+      finish(i);
+      if (!fill(i)) live &= ~(1u << i);
+    }
+    // The other live lanes: this step by walkStep(), or for the lanes okGeo its segment alone.
+    for (uint32_t m = bits(lv) & ~okBits; m; m &= m - 1) {
+      const int i = __builtin_ctz(m);
+      if constexpr (kVolume) {
+        if (geoBits & (1u << i)) {
+          // walkStep's integral of a segment in front of the eye without isosurface
+          // crossings; the lane already holds the next cell.
+          glm::vec4 a(L.acc[0][i], L.acc[1][i], L.acc[2][i], L.acc[3][i]);
+          int piece = L.piece[i];
+          ++stats.cellSteps;
+          if (a.a < s.earlyTermination) composite(a, pre_.segment(L.segS[i], L.sIn[i], L.segLen[i], piece));
+          if (a.a >= s.earlyTermination) {
+            fromLane(i);
+            walks[i].acc = a;
+            ++stats.earlyTerminated;
+            finish(i);
+            if (!fill(i)) live &= ~(1u << i);
+          } else {
+            for (int k = 0; k < 4; ++k) L.acc[k][i] = a[k];
+            putPiece(i, piece, L.sIn[i]);
+          }
+          continue;
+        }
+      }
+      fromLane(i);
+      if (walkStep<kVolume, kIso, false, false>(walks[i], s, view, region, entry, outs[i], stats, nullptr)) {
+        toLane(i);
+      } else {
+        finish(i);
+        if (!fill(i)) live &= ~(1u << i);
+      }
+    }
+  }
+  stats.cellSteps += vectorSteps;
+  stats.packetSteps += vectorSteps;
+}
