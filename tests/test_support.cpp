@@ -11,6 +11,8 @@
 #include <fstream>
 #include <sstream>
 #include <sys/wait.h>
+#include <unistd.h>
+#include <vector>
 
 #include "core/error.h"
 
@@ -39,10 +41,39 @@ std::string testName(std::string s) {
   return s;
 }
 
+namespace {
+// The folders tempDir() made in this process: removed when it exits, unless a test failed
+// (then they are kept for a look, and named) or PHOTIC_KEEP_TEST_FILES is set. Only by the
+// process that made them (not by a forked child that exits).
+struct TempDirs {
+  std::vector<std::filesystem::path> dirs;
+  const pid_t owner = ::getpid();
+  ~TempDirs() {
+    if (::getpid() != owner) return;
+    const char* keep = std::getenv("PHOTIC_KEEP_TEST_FILES");
+    const bool failed = ::testing::UnitTest::GetInstance()->Failed();
+    for (const auto& dir : dirs) {
+      if (failed || (keep && *keep)) {
+        std::fprintf(stderr, "[ files ] kept %s\n", dir.string().c_str());
+      } else {
+        std::error_code ec;
+        std::filesystem::remove_all(dir, ec);
+      }
+    }
+  }
+};
+TempDirs& tempDirs() {
+  static TempDirs dirs;
+  return dirs;
+}
+}  // namespace
+
 std::string tempDir(const std::string& name) {
   auto dir = std::filesystem::temp_directory_path() / ("photic_test_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
+  TempDirs& made = tempDirs();
+  if (std::find(made.dirs.begin(), made.dirs.end(), dir) == made.dirs.end()) made.dirs.push_back(dir);
   return dir.string();
 }
 

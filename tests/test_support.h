@@ -16,7 +16,8 @@ std::string sourceDir();     // repository root
 std::string photicBinary();  // the built photic executable
 // s with every character but letters and digits made '_': a test name from a path.
 std::string testName(std::string s);
-// A fresh temporary folder for one test.
+// A fresh temporary folder for one test, removed when the test process exits (kept when a
+// test failed, or with PHOTIC_KEEP_TEST_FILES set).
 std::string tempDir(const std::string& name);
 // Writes text to path (a scene, a table) and returns path.
 std::string writeTextFile(const std::string& path, const std::string& text);
