@@ -106,11 +106,15 @@ void runRender(const RenderArgs& args) {
     std::printf("image       %s (%dx%d)\n", output.c_str(), camera.width(), camera.height());
     std::printf("rays        %llu (%llu entered the mesh, %llu re-entries)\n", (unsigned long long)stats.rays,
                 (unsigned long long)stats.raysInMesh, (unsigned long long)stats.reentries);
-    std::printf("cell steps  %llu (%.1f M per second per thread; %.1f %% in %d-ray packets)\n",
-                (unsigned long long)stats.cellSteps,
-                stats.seconds > 0 ? double(stats.cellSteps) / stats.seconds / threadsUsed / 1e6 : 0.0,
-                stats.cellSteps ? 100.0 * double(stats.packetSteps) / double(stats.cellSteps) : 0.0,
-                stats.packetWidth);
+    const double stepRate = stats.seconds > 0 ? double(stats.cellSteps) / stats.seconds / threadsUsed / 1e6 : 0.0;
+    if (stats.packetWidth > 0)
+      std::printf("cell steps  %llu (%.1f M per second per thread; %.1f %% in %d-ray packets)\n",
+                  (unsigned long long)stats.cellSteps, stepRate,
+                  stats.cellSteps ? 100.0 * double(stats.packetSteps) / double(stats.cellSteps) : 0.0,
+                  stats.packetWidth);
+    else
+      std::printf("cell steps  %llu (%.1f M per second per thread; one ray at a time)\n",
+                  (unsigned long long)stats.cellSteps, stepRate);
     std::printf("iso hits    %llu; ambiguous exits %llu; early terminated %llu\n", (unsigned long long)stats.isoHits,
                 (unsigned long long)stats.ambiguousExits, (unsigned long long)stats.earlyTerminated);
     if (stats.pel.evaluations)
