@@ -60,6 +60,13 @@ struct PieceLanes {
     }
     return p;
   }
+  // The same from the table field by field (rows[k][j]: field k of piece j, up to
+  // kPermutePieces pieces), each field by one permute of its row.
+  static PieceLanes permute(const float (*rows)[kPermutePieces], vi j, vm m) {
+    PieceLanes p;
+    for (int k = 0; k < kPieceFields; ++k) p.f[k] = pickPieces(rows[k], j, m);
+    return p;
+  }
 };
 
 // PreIntegrator::thinSegment by lanes, operation for operation: the colour and alpha of piece
@@ -135,6 +142,14 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
     for (int k = 0; k < kPieceFields; ++k) pieceTable[i].f[k] = fields[k];
   }
   const vi pieceCount = ci(int(pieces));
+  // Where the TF has at most kPermutePieces pieces, the same table field by field, so that
+  // the lanes crossing into a new piece load it by permutes (PieceLanes::permute: 4-8 %
+  // faster frames at 16 lanes than one lane at a time, docs/performance.md item 27).
+  alignas(64) float pieceRows[kPieceFields][kPermutePieces] = {};
+  const bool permute = pieces <= size_t(kPermutePieces);
+  if (permute)
+    for (size_t i = 0; i < pieces; ++i)
+      for (int k = 0; k < kPieceFields; ++k) pieceRows[k][i] = pieceTable[i].f[k];
 
   auto storePixel = [&](int p, const PixelOut& out) {
     const int x = x0 + p % tileW, y = y0 + p / tileW;
@@ -369,7 +384,7 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
         const vm up = cmp<_CMP_GE_OQ>(sOut, P.f[kHi]);
         j = iadd(j, blendi(up, ci(-1), ci(1)));
         const vm validJ = land(crossing, landnot(igt(pieceCount, j), igt(ci(0), j)));
-        Q = PieceLanes::gather(pieceTable.data(), j, validJ);
+        Q = permute ? PieceLanes::permute(pieceRows, j, validJ) : PieceLanes::gather(pieceTable.data(), j, validJ);
         const vm qIn = land(cmp<_CMP_GE_OQ>(sOut, Q.f[kLo]), cmp<_CMP_LT_OQ>(sOut, Q.f[kHi]));
         const vf split = blend(up, P.f[kLo], P.f[kHi]);
         const vf d0 = mul(len, div(sub(split, sIn), sub(sOut, sIn))), d1 = sub(len, d0);

@@ -615,6 +615,9 @@ inline vi loadWords(const int32_t* base, const int32_t off[kW]) {
   return _mm256_setr_epi32(base[off[0]], base[off[1]], base[off[2]], base[off[3]], base[off[4]], base[off[5]],
                            base[off[6]], base[off[7]]);
 }
+// row[j[i]] in lane i of the lanes m, 0 in the others (j in [0, kPermutePieces) where m).
+constexpr int kPermutePieces = 8;
+inline vf pickPieces(const float* row, vi j, vm m) { return _mm256_and_ps(m, _mm256_permutevar8x32_ps(ld(row), j)); }
 }  // namespace
 }  // namespace pk8
 #define PHOTIC_PK pk8
@@ -724,6 +727,9 @@ inline void loadRecords(const int32_t* base, const int32_t off[kW], vi lo[4], vi
 inline vi loadWords(const int32_t* base, const int32_t off[kW]) {
   return _mm512_i32gather_epi32(_mm512_load_si512(off), base, 4);
 }
+// row[j[i]] in lane i of the lanes m, 0 in the others: one permute of two registers.
+constexpr int kPermutePieces = 32;
+inline vf pickPieces(const float* row, vi j, vm m) { return _mm512_maskz_permutex2var_ps(m, ld(row), j, ld(row + 16)); }
 }  // namespace
 }  // namespace pk16
 #define PHOTIC_PK pk16

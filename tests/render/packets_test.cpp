@@ -329,6 +329,26 @@ TEST(Packets, ThickSegmentsAndOpaqueVolumes) {
   }
 }
 
+// The lanes that cross into a new TF piece load it by permutes of the table's rows where it
+// has few enough pieces (8 at 8 lanes, 32 at 16), else one lane at a time: a TF of 7 pieces,
+// and one of 41 (34 of its control points beyond the field's values), both bit for bit the
+// one-ray walk's at each width. Thin pieces on a fine grid, so that most segments cross at
+// most one control point (the vector step's case).
+TEST(Packets, PiecesLoadedByPermutesOrLaneByLane) {
+  for (int beyond : {0, 34}) {
+    std::vector<TfPoint> pts;
+    for (int i = 0; i < 6; ++i)
+      pts.push_back(TfPoint{-0.25f + 0.1f * float(i), glm::vec3(0.1f + 0.16f * float(i), 0.5f, 0.9f - 0.15f * float(i)),
+                            i == 3 ? 0.0f : 0.3f + 0.2f * float(i % 3)});
+    for (int i = 0; i < beyond; ++i) pts.push_back(TfPoint{1.0f + 0.01f * float(i), glm::vec3(0.5f), 1.0f});
+    RenderFixture fx(torusGrid(24), TransferFunction(pts));
+    ASSERT_EQ(fx.pre->pieceCount(), 7 + beyond);
+    RenderSettings s;
+    expectSameFrame(*fx.renderer, test::lookAt({1.4, -2.1, 1.6}, 61, 47, 40.0), s,
+                    std::to_string(7 + beyond) + " pieces");
+  }
+}
+
 TEST(Packets, SameOnAnyThreadCount) {
   RenderFixture fx(torusGrid(16), torusTf(1.0f));
   RenderSettings s;
