@@ -6,7 +6,8 @@
 //                    operations below on them;
 //   PHOTIC_PK_TRACE  the Renderer member this defines (tracePackets8, tracePackets16).
 // The primitives are the same IEEE operations at every width, so each width gives the one-ray
-// walk's images bit for bit (tests/render/packets_test.cpp runs every width the CPU has).
+// walk's images bit for bit (tests/render/packets_test.cpp runs every width the CPU has), but
+// for rare line pixels: the width sets the order of a tile's line tests (PelHint).
 
 namespace PHOTIC_PK {
 namespace {
