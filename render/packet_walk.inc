@@ -12,6 +12,11 @@
 namespace PHOTIC_PK {
 namespace {
 
+// Lanes m of v into p: a blend and a full store. A full store forwards to the next step's
+// loads; masked stores do not, and AVX2's vmaskmov stores are slow on AMD's cores.
+inline void st(float* p, vm m, vf v) { store(p, blend(m, ld(p), v)); }
+inline void sti(int32_t* p, vm m, vi v) { storei(p, blendi(m, ldi(p), v)); }
+
 // PreIntegrator::Piece by fields, each an array of kW lanes.
 struct alignas(kW * 4) PieceSlots {
   float f[kPieceFields][kW];

@@ -568,10 +568,6 @@ inline vf ld(const float* p) { return _mm256_load_ps(p); }
 inline vi ldi(const int32_t* p) { return _mm256_load_si256(reinterpret_cast<const vi*>(p)); }
 inline void store(float* p, vf v) { _mm256_store_ps(p, v); }
 inline void storei(int32_t* p, vi v) { _mm256_store_si256(reinterpret_cast<vi*>(p), v); }
-// Lanes m of v into p. A blend and a full store: vmaskmov stores are slow on AMD's cores, and
-// a full store forwards to the next step's loads.
-inline void st(float* p, vm m, vf v) { store(p, blend(m, ld(p), v)); }
-inline void sti(int32_t* p, vm m, vi v) { storei(p, blendi(m, ldi(p), v)); }
 
 // Four registers, each holding two lanes' rows of 4 words (lane i in the low half, lane i + 4
 // in the high half, i = 0-3), transposed: out[k] holds word k of lanes 0-7.
@@ -680,10 +676,6 @@ inline vf ld(const float* p) { return _mm512_load_ps(p); }
 inline vi ldi(const int32_t* p) { return _mm512_load_si512(p); }
 inline void store(float* p, vf v) { _mm512_store_ps(p, v); }
 inline void storei(int32_t* p, vi v) { _mm512_store_si512(p, v); }
-// Lanes m of v into p: a blend and a full store, as in pk8 (a full store forwards to the next
-// step's loads; a masked store does not).
-inline void st(float* p, vm m, vf v) { store(p, blend(m, ld(p), v)); }
-inline void sti(int32_t* p, vm m, vi v) { storei(p, blendi(m, ldi(p), v)); }
 
 // Four registers, each holding four lanes' rows of 4 words (lanes i, i + 4, i + 8, i + 12 in
 // its 128-bit quarters, i = 0-3), transposed: out[k] holds word k of lanes 0-15.
