@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #if defined(__linux__)
 #include <sys/mman.h>
@@ -854,20 +855,21 @@ Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStat
       const int x1 = std::min(W, x0 + tile), y1 = std::min(H, y0 + tile);
       if (coverage.noneIn(x0, y0, x1, y1)) {
         st.rays += uint64_t(x1 - x0) * uint64_t(y1 - y0);  // no ray of the tile enters: background
-      } else if (packets == 16) {
+      } else if (packets) {
+        // The width's packet walk, for what the frame draws.
+        auto walk = [&](auto volume, auto iso) {
+          constexpr bool kVolume = decltype(volume)::value, kIso = decltype(iso)::value;
+          if (packets == 16)
+            tracePackets16<kVolume, kIso>(camera, s, view, region.get(), coverage, x0, y0, x1, y1, frame, st);
+          else
+            tracePackets8<kVolume, kIso>(camera, s, view, region.get(), coverage, x0, y0, x1, y1, frame, st);
+        };
         if (!s.drawsVolume())
-          tracePackets16<false, true>(camera, s, view, region.get(), coverage, x0, y0, x1, y1, frame, st);
+          walk(std::false_type{}, std::true_type{});
         else if (!s.isosurfaces.empty())
-          tracePackets16<true, true>(camera, s, view, region.get(), coverage, x0, y0, x1, y1, frame, st);
+          walk(std::true_type{}, std::true_type{});
         else
-          tracePackets16<true, false>(camera, s, view, region.get(), coverage, x0, y0, x1, y1, frame, st);
-      } else if (packets == 8) {
-        if (!s.drawsVolume())
-          tracePackets8<false, true>(camera, s, view, region.get(), coverage, x0, y0, x1, y1, frame, st);
-        else if (!s.isosurfaces.empty())
-          tracePackets8<true, true>(camera, s, view, region.get(), coverage, x0, y0, x1, y1, frame, st);
-        else
-          tracePackets8<true, false>(camera, s, view, region.get(), coverage, x0, y0, x1, y1, frame, st);
+          walk(std::true_type{}, std::false_type{});
       } else {
       for (int y = y0; y < y1; ++y)
         for (int x = x0; x < x1; ++x) {
