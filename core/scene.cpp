@@ -717,6 +717,7 @@ void fields(Io& io, RenderDesc& r) {
   io.field("packet_width", r.packetWidth, PacketWidthCheck{});
   io.field("coverage_cull", r.coverageCull);
   io.field("raster_entry", r.rasterEntry);
+  io.field("raster_reentry", r.rasterReentry);
 }
 
 template <class Io>

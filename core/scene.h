@@ -159,6 +159,7 @@ struct RenderDesc {
   int packetWidth = 0;     // its lanes: 0 the widest the CPU has (16 with AVX-512, 8 with AVX2), 8, 16
   bool coverageCull = true;  // rays that cannot enter skip Embree's query (EntryScene::Coverage)
   bool rasterEntry = true;   // with the cull: first entries by a raster of the entry faces, not Embree
+  bool rasterReentry = true; // with the raster: re-entries by its later faces per pixel, not Embree
 };
 
 struct OutputDesc {

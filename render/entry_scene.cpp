@@ -52,25 +52,45 @@ struct RasterBox {
   int x0, x1, y0, y1;
 };
 
+// What the raster gives Coverage: entries, and with later its laterStart and later.
+struct Raster {
+  std::vector<uint32_t> entries, laterStart, later;
+  bool laterKept = false;
+};
+
 // Coverage::entries: per pixel of a W x H image the code of the nearest face whose image
 // (vertices projected by Camera::project: pixel coordinates and the depth along the view
-// axis) holds the pixel centre, kBoundary where none does. Rows in bands of kBand, the bands
-// in parallel, the faces of each in the scene's order: the result does not depend on the
-// thread count.
-std::vector<uint32_t> rasterise(int W, int H, bool perspective, const std::vector<glm::dvec3>& p,
-                                const uint32_t* indices, const std::vector<uint32_t>& faceCodes,
-                                const std::vector<RasterBox>& boxes) {
+// axis) holds the pixel centre, kBoundary where none does; with later, also the other faces
+// that hold it, nearest first (Coverage::later). Rows in bands of kBand, the bands in
+// parallel, the faces of each in the scene's order: the result does not depend on the thread
+// count.
+Raster rasterise(int W, int H, bool perspective, const std::vector<glm::dvec3>& p, const uint32_t* indices,
+                 const std::vector<uint32_t>& faceCodes, const std::vector<RasterBox>& boxes, bool later) {
   constexpr int kBand = 8;
   const int bands = (H + kBand - 1) / kBand;
   std::vector<std::vector<uint32_t>> inBand(static_cast<size_t>(bands));
   for (size_t i = 0; i < boxes.size(); ++i)
     for (int b = boxes[i].y0 / kBand; b <= boxes[i].y1 / kBand; ++b) inBand[size_t(b)].push_back(uint32_t(i));
-  std::vector<uint32_t> entries(size_t(W) * size_t(H), kBoundary);
+  Raster out;
+  std::vector<uint32_t>& entries = out.entries;
+  entries.assign(size_t(W) * size_t(H), kBoundary);
+  // With later: per band its pixels' later faces in pixel order, and per pixel first their
+  // count (then, below, where they start).
+  std::vector<std::vector<uint32_t>> bandLater(later ? size_t(bands) : 0);
+  if (later) out.laterStart.assign(size_t(W) * size_t(H) + 1, 0u);
   tbb::parallel_for(0, bands, [&](int b) {
     const int yb0 = b * kBand, yb1 = std::min(H, yb0 + kBand) - 1;
     // The nearest face's key at each pixel of the band: minus the inverse depth (perspective,
     // where 1/depth is affine in the image) or the depth (orthographic).
-    std::vector<double> nearest(size_t(yb1 - yb0 + 1) * size_t(W), INFINITY);
+    std::vector<double> nearest(later ? 0 : size_t(yb1 - yb0 + 1) * size_t(W), INFINITY);
+    // With later, every face a centre lies in, in the band's order of faces: (pixel of the
+    // band, face code, key), sorted below.
+    struct Held {
+      uint32_t pixel, code;
+      double key;
+    };
+    std::vector<Held> held;
+    if (later) held.reserve(2 * size_t(yb1 - yb0 + 1) * size_t(W));
     for (const uint32_t i : inBand[size_t(b)]) {
       const RasterBox& box = boxes[i];
       const uint32_t* const t = indices + 3 * size_t(box.face);
@@ -102,8 +122,8 @@ std::vector<uint32_t> rasterise(int W, int H, bool perspective, const std::vecto
       }
       for (int y = std::max(box.y0, yb0); y <= std::min(box.y1, yb1); ++y) {
         const double py = y + 0.5;
-        double* const row = nearest.data() + size_t(y - yb0) * size_t(W);
-        uint32_t* const out = entries.data() + size_t(y) * size_t(W);
+        double* const row = later ? nullptr : nearest.data() + size_t(y - yb0) * size_t(W);
+        uint32_t* const first = entries.data() + size_t(y) * size_t(W);
         for (int x = box.x0; x <= box.x1; ++x) {
           const double px = x + 0.5;
           double key = 0.0;
@@ -113,15 +133,67 @@ std::vector<uint32_t> rasterise(int W, int H, bool perspective, const std::vecto
             inside = inside && (v > 0.0 || (v == 0.0 && sg[k] > 0.0));
             key += v * weight[k];
           }
-          if (inside && key < row[x]) {
+          if (later) {
+            // What the nearest rule below would consider (key < inf: not NaN, not inf).
+            if (inside && key < INFINITY)
+              held.push_back(Held{uint32_t(y - yb0) * uint32_t(W) + uint32_t(x), faceCodes[box.face], key});
+          } else if (inside && key < row[x]) {
             row[x] = key;
-            out[x] = faceCodes[box.face];
+            first[x] = faceCodes[box.face];
           }
         }
       }
     }
+    if (!later) return;
+    // By pixel (a counting sort, stable: each pixel's in the band's order of faces), then each
+    // pixel's by key, stably (ties in the scene's order): nearest first, the face the nearest
+    // rule keeps.
+    const size_t pixels = size_t(yb1 - yb0 + 1) * size_t(W), base = size_t(yb0) * size_t(W);
+    std::vector<uint32_t> start(pixels + 1, 0u);
+    for (const Held& h : held) ++start[h.pixel + 1];
+    for (size_t q = 0; q < pixels; ++q) start[q + 1] += start[q];
+    std::vector<Held> sorted(held.size());
+    {
+      std::vector<uint32_t> at(start.begin(), start.end() - 1);
+      for (const Held& h : held) sorted[at[h.pixel]++] = h;
+    }
+    std::vector<uint32_t>& mine = bandLater[size_t(b)];
+    mine.reserve(held.size() - std::min(held.size(), pixels));
+    for (size_t q = 0; q < pixels; ++q) {
+      Held* const first = sorted.data() + start[q];
+      const uint32_t n = start[q + 1] - start[q];
+      if (n == 0) continue;
+      for (uint32_t j = 1; j < n; ++j)  // insertion sort: a pixel has a few faces at most
+        for (uint32_t k = j; k > 0 && first[k].key < first[k - 1].key; --k) std::swap(first[k], first[k - 1]);
+      entries[base + q] = first[0].code;
+      for (uint32_t j = 1; j < n; ++j) mine.push_back(first[j].code);
+      out.laterStart[base + q] = n - 1;
+    }
   });
-  return entries;
+  if (!later) return out;
+  // The counts into starts: the bands' offsets in order, then each band's pixels.
+  std::vector<size_t> bandStart(size_t(bands) + 1, 0);
+  for (int b = 0; b < bands; ++b) bandStart[size_t(b) + 1] = bandStart[size_t(b)] + bandLater[size_t(b)].size();
+  const size_t total = bandStart.back();
+  // More than 32-bit starts can index: none kept (every re-entry asks Embree).
+  out.laterKept = total < size_t(UINT32_MAX);
+  if (total == 0 || !out.laterKept) {
+    out.laterStart.clear();  // no pixel has a later face (or none kept)
+    return out;
+  }
+  out.later.resize(total);
+  out.laterStart.back() = uint32_t(total);
+  tbb::parallel_for(0, bands, [&](int b) {
+    const int yb0 = b * kBand, yb1 = std::min(H, yb0 + kBand);
+    uint32_t at = uint32_t(bandStart[size_t(b)]);
+    for (size_t q = size_t(yb0) * size_t(W); q < size_t(yb1) * size_t(W); ++q) {
+      const uint32_t count = out.laterStart[q];
+      out.laterStart[q] = at;
+      at += count;
+    }
+    std::copy(bandLater[size_t(b)].begin(), bandLater[size_t(b)].end(), out.later.begin() + std::ptrdiff_t(bandStart[size_t(b)]));
+  });
+  return out;
 }
 
 }  // namespace
@@ -198,7 +270,7 @@ EntryScene::~EntryScene() {
   delete impl_;
 }
 
-EntryScene::Coverage EntryScene::coverage(const Camera& camera, int shift, bool entries) const {
+EntryScene::Coverage EntryScene::coverage(const Camera& camera, int shift, bool entries, bool later) const {
   Coverage c;
   c.shift = std::clamp(shift, 0, 8);
   const int W = camera.width(), H = camera.height(), block = 1 << c.shift;
@@ -256,7 +328,11 @@ EntryScene::Coverage EntryScene::coverage(const Camera& camera, int shift, bool 
   }
   if (entries) {
     c.width = W;
-    c.entries = rasterise(W, H, perspective, exact, impl_->indices, impl_->faceCodes, boxes);
+    Raster r = rasterise(W, H, perspective, exact, impl_->indices, impl_->faceCodes, boxes, later);
+    c.entries = std::move(r.entries);
+    c.laterStart = std::move(r.laterStart);
+    c.later = std::move(r.later);
+    c.laterKept = r.laterKept;
   }
   return c;
 }

@@ -58,12 +58,33 @@ class EntryScene {
   // faces neither both claim nor both miss it), and of those to the nearest at the centre
   // (perspective-correct depth; the first face in the scene's order on a tie). kBoundary
   // where none holds the centre (the ray then asks Embree, as without the raster).
+  //
+  // With later as well (coverage(camera, shift, true, true)) also the other faces whose image
+  // holds the centre, by the same rule, nearest first (ties in the scene's order): the faces
+  // the pixel's ray enters by again after it has left the mesh, in the order it meets them.
+  // In exact arithmetic a ray from the eye that is inside the mesh crosses no face that faces
+  // the eye, so a pixel's faces alternate with its exits: the walk takes each re-entry from
+  // this list instead of asking Embree (Renderer, render.raster_reentry).
   struct Coverage {
     int shift = 0, columns = 0;  // blocks of 2^shift pixels (a shift, not a division, per pixel)
     std::vector<float> depth;
     int width = 0;                  // of the image, when entries are kept
     std::vector<uint32_t> entries;  // per pixel: the face code entered first, or kBoundary
+    // Pixel p's later faces are later[laterStart[p] .. laterStart[p + 1]); both empty when no
+    // pixel has any (or they were not kept). laterKept: they were asked for and kept, so a
+    // pixel without any has none.
+    std::vector<uint32_t> laterStart, later;
+    bool laterKept = false;
+    struct Faces {
+      const uint32_t* first = nullptr;
+      uint32_t count = 0;
+    };
     bool empty() const { return depth.empty(); }
+    Faces laterFaces(int x, int y) const {
+      if (laterStart.empty()) return Faces{};
+      const size_t p = size_t(y) * size_t(width) + size_t(x);
+      return Faces{later.data() + laterStart[p], laterStart[p + 1] - laterStart[p]};
+    }
     uint32_t entry(int x, int y) const {
       return entries.empty() ? kBoundary : entries[size_t(y) * size_t(width) + size_t(x)];
     }
@@ -79,7 +100,7 @@ class EntryScene {
       return true;
     }
   };
-  Coverage coverage(const Camera& camera, int shift, bool entries = false) const;
+  Coverage coverage(const Camera& camera, int shift, bool entries = false, bool later = false) const;
 
   double buildSeconds() const { return buildSeconds_; }
   uint64_t bytes() const { return bytes_; }

@@ -242,6 +242,8 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
       const Ray ray = camera.ray(x + 0.5, y + 0.5);
       const float back = startDistance(ray);
       outs[i].firstFace = coverage.entry(x, y);
+      outs[i].later = coverage.laterFaces(x, y);
+      outs[i].laterKept = coverage.laterKept;
       if (beginWalk<kIso>(Ray{ray.origin - back * ray.direction, ray.direction}, back, entry, outs[i].firstFace,
                           walks[i], stats)) {
         pixel[i] = p;

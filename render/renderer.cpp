@@ -71,6 +71,11 @@ struct Renderer::PixelOut {
   PelHint* pelHint = nullptr;            // the tile's (see PelHint)
   float farthestEntry = INFINITY;        // no entry face beyond this depth (EntryScene::Coverage)
   uint32_t firstFace = kBoundary;        // the face the ray enters by first (Coverage::entries), if known
+  // The faces it enters by after leaving, nearest first (Coverage::later), when laterKept;
+  // laterNext: the first of them not yet passed.
+  EntryScene::Coverage::Faces later;
+  bool laterKept = false;
+  uint32_t laterNext = 0;
   float lineStrength = NAN, lineScaled = NAN;
 };
 
@@ -259,6 +264,7 @@ struct Renderer::Walk {
   int steps = 0;
   int piece = -1;      // the TF piece of sIn when known (pre_.segment carries it along the ray)
   bool reentry = false;
+  bool rasterEntry = false;  // entered first by the raster's face (PixelOut::firstFace)
   FacePoint pIn;       // the entry point by vertex ids and weights (isosurface normals)
   // Colour and counters, written back once per ray.
   glm::vec4 acc{0.0f};
@@ -266,12 +272,13 @@ struct Renderer::Walk {
 };
 
 template <bool kIso>
-[[gnu::always_inline]] inline void Renderer::enterFace(Walk& w) const {
+[[gnu::always_inline]] inline void Renderer::enterFace(Walk& w, double planeT) const {
   walk::enterRing(vertices_.data(), w.frame, cells_[w.tet].vertex, kFaceVertices[w.entryFace].data(), w.r, w.e);
   // Entering: the outward edges are negative; their negatives weigh the entry point.
   float wt[3];
   crossing(w.r[0], w.r[1], w.r[2], -w.e[0], -w.e[1], -w.e[2], wt, w.tIn, w.sIn);
-  w.tIn = boundaryT(w.frame.o, w.frame.d, faceCode(w.tet, uint32_t(w.entryFace)), w.tIn);
+  w.tIn = std::isfinite(planeT) ? static_cast<float>(planeT)
+                                : boundaryT(w.frame.o, w.frame.d, faceCode(w.tet, uint32_t(w.entryFace)), w.tIn);
   if constexpr (kIso) w.pIn.set(w.r[0], w.r[1], w.r[2], wt);
 }
 
@@ -279,7 +286,8 @@ template <bool kIso>
 [[gnu::always_inline]] inline bool Renderer::beginWalk(const Ray& ray, float tStart, const EntryScene& entry,
                                                        uint32_t firstFace, Walk& w, RenderStats& stats) const {
   EntryHit hit;
-  if (!(firstFace != kBoundary && rasterHit(ray, firstFace, hit))) {
+  w.rasterEntry = firstFace != kBoundary && rasterHit(ray, firstFace, hit);
+  if (!w.rasterEntry) {
     // A ray that misses the mesh's bounds misses its boundary: no Embree query (on the small
     // meshes most of the image's rays miss, and a slab test costs a tenth of a query). The
     // rays whose pixel no entry face reaches (EntryScene::Coverage) render() and the packet
@@ -399,19 +407,34 @@ template <bool kVolume, bool kIso, bool kLog, bool kChords>
   w.acc = acc;
 
   if (leaves) {
-    // Left the mesh (or the walked part): Embree finds where the ray enters again
-    // (cavities, holes, seams; the next tet that counts), unless the ray is past every entry
-    // face its pixel sees.
+    // Left the mesh (or the walked part): where the ray enters again (cavities, holes, seams;
+    // the next tet that counts), unless it is past every entry face its pixel sees.
     if (glm::dot(w.frame.o + tOut * w.frame.d - view.eye, view.forward) > out.farthestEntry + kCoverageSlack)
       return false;
-    ++stats.entryQueries;
     const float tNear = std::max({tOut - 1e-5f, w.chordStart + 1e-7f, 0.0f});
     EntryHit hit;
-    if (!entry.next(w.frame.o, w.frame.d, tNear, code, hit)) return false;
+    double planeT = NAN;  // where the ray meets the entry face's plane, when known
+    if (w.rasterEntry && out.laterKept) {
+      // A ray that entered by the raster's face: its pixel's later faces, nearest first, are
+      // where it can enter again; the first met at tNear or beyond (on its plane, in double,
+      // what enterFace takes as the entry depth) other than the face just left. None: the
+      // ray leaves for good.
+      bool found = false;
+      while (!found && out.laterNext < out.later.count) {
+        const uint32_t face = out.later.first[out.laterNext++];
+        planeT = facePlaneT(Ray{w.frame.o, w.frame.d}, face);
+        found = face != code && planeT >= double(tNear) && std::isfinite(planeT);
+        hit.faceCode = face;
+      }
+      if (!found) return false;
+    } else {
+      ++stats.entryQueries;
+      if (!entry.next(w.frame.o, w.frame.d, tNear, code, hit)) return false;
+    }
     ++stats.reentries;
     w.tet = codeTet(hit.faceCode);
     w.entryFace = static_cast<int>(codeFace(hit.faceCode));
-    enterFace<kIso>(w);
+    enterFace<kIso>(w, planeT);
     w.piece = -1;
     w.tIn = std::max(w.tIn, tOut);
     w.chordStart = w.tIn;
@@ -837,7 +860,8 @@ Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStat
       [&] {
         region = walkRegion(s);
         // The pixels whose rays can enter what the frame walks; the others skip Embree's query.
-        if (s.coverageCull) coverage = entryOf(region.get()).coverage(camera, kCoverageShift, s.rasterEntry);
+        if (s.coverageCull)
+          coverage = entryOf(region.get()).coverage(camera, kCoverageShift, s.rasterEntry, s.rasterEntry && s.rasterReentry);
       });
   const View view = makeView(camera);
   const int tile = std::max(1, s.tileSize);
@@ -880,6 +904,8 @@ Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStat
           out.pelHint = &hint;
           out.farthestEntry = farthest;
           out.firstFace = coverage.entry(x, y);
+          out.later = coverage.laterFaces(x, y);
+          out.laterKept = coverage.laterKept;
           Ray ray = camera.ray(x + 0.5, y + 0.5);
           float back = startDistance(ray);
           Ray walk{ray.origin - back * ray.direction, ray.direction};
@@ -1009,7 +1035,7 @@ std::shared_ptr<const Renderer::WalkRegion> Renderer::walkRegion(const RenderSet
 
 EntryScene::Coverage Renderer::entryRaster(const Camera& camera, const RenderSettings& s) const {
   if (!s.coverageCull || !s.rasterEntry) return EntryScene::Coverage{};
-  return entryOf(walkRegion(s).get()).coverage(camera, kCoverageShift, true);
+  return entryOf(walkRegion(s).get()).coverage(camera, kCoverageShift, true, s.rasterReentry);
 }
 
 glm::vec4 Renderer::tracePixel(const Camera& camera, const RenderSettings& s, int x, int y,
@@ -1023,7 +1049,10 @@ glm::vec4 Renderer::tracePixel(const Camera& camera, const RenderSettings& s, in
   // The entry face the frame's raster gives this pixel, so that the trace is the frame's ray.
   if (s.coverageCull && s.rasterEntry && x >= 0 && y >= 0 && x < camera.width() && y < camera.height()) {
     const EntryScene::Coverage own = raster ? EntryScene::Coverage{} : entryRaster(camera, s);
-    out.firstFace = (raster ? raster : &own)->entry(x, y);
+    const EntryScene::Coverage& c = raster ? *raster : own;
+    out.firstFace = c.entry(x, y);
+    out.later = c.laterFaces(x, y);
+    out.laterKept = c.laterKept;
   }
   dispatch(walk, back, s, makeView(camera), region.get(), out, st, &steps);
   return overBackground(out.acc, s.background);
@@ -1124,6 +1153,7 @@ RenderSettings makeRenderSettings(const SceneDesc& scene, const Normalization& n
   s.packetWidth = scene.render.packetWidth;
   s.coverageCull = scene.render.coverageCull;
   s.rasterEntry = scene.render.rasterEntry;
+  s.rasterReentry = scene.render.rasterReentry;
   return s;
 }
 

@@ -72,6 +72,11 @@ struct RenderSettings {
   // entry (the same faces but where a pixel centre lies on an edge, and entry points within
   // float rounding of these).
   bool rasterEntry = true;
+  // With the raster, also every other face a pixel centre lies in, nearest first
+  // (EntryScene::Coverage::later): a ray that entered by the raster's face and leaves the mesh
+  // (or the walked part) enters again by the first of its pixel's that lies beyond, without
+  // asking Embree. Off: Embree finds every re-entry.
+  bool rasterReentry = true;
   // The Frame's layers besides the colour: depth, normal and isoId of the first isosurface
   // hit, and the line layers. Off, they stay empty: for outputs that do not store them (all
   // but EXR), 20 of a frame's 36 bytes per pixel (29 of 45 with lines) that a first frame in
@@ -124,7 +129,7 @@ struct TraceStep {
   int entryFace, exitFace;  // local faces; -1 entry: the ray started inside
   float tIn, tOut;          // ray parameter (unit-cube lengths)
   float sIn, sOut;          // scalar at entry and exit
-  bool reentry;             // the ray entered the mesh here after a gap (Embree)
+  bool reentry;             // the ray entered the mesh here after a gap (the raster's faces or Embree)
 };
 
 class Renderer {
@@ -236,8 +241,10 @@ class Renderer {
   template <bool kIso>
   bool beginWalk(const Ray& ray, float tStart, const EntryScene& entry, uint32_t firstFace, Walk& w,
                  RenderStats& stats) const;
+  // The ring of w's entry face and the entry point; planeT: facePlaneT of the walk's ray and
+  // that face when already computed (NaN: computed here).
   template <bool kIso>
-  void enterFace(Walk& w) const;
+  void enterFace(Walk& w, double planeT = NAN) const;
   template <bool kVolume, bool kIso, bool kLog, bool kChords>
   bool walkStep(Walk& w, const RenderSettings& s, const View& view, const WalkRegion* region, const EntryScene& entry,
                 PixelOut& out, RenderStats& stats, std::vector<TraceStep>* log) const;

@@ -4,8 +4,8 @@
 // back to walkStep (mesh and walked-part boundaries, control points, thick segments, the eye
 // inside the mesh, early termination, the step cap). And the coverage cull
 // (EntryScene::Coverage: rays that cannot enter skip Embree's query) on and off: the same
-// frame, fewer queries; and the first entries by its raster (Coverage::entries) against
-// Embree's: the same faces, nearly the same frame.
+// frame, fewer queries; and the entries by its raster (Coverage::entries, Coverage::later)
+// against Embree's: the same faces, nearly the same frame.
 #include <gtest/gtest.h>
 
 #include <tbb/global_control.h>
@@ -128,7 +128,22 @@ void expectNearlySameWithRaster(const Renderer& renderer, const Camera& cam, Ren
   EXPECT_NEAR(double(on.cellSteps), double(off.cellSteps), 1e-4 * double(off.cellSteps) + 8) << what;
   // What is left for Embree: the re-entries, and the pixels whose bounding-box coverage no face holds.
   EXPECT_LT(on.entryQueries, off.entryQueries) << what;
-  EXPECT_LE(on.entryQueries, off.entryQueries - off.raysInMesh + off.raysInMesh / 200 + 1) << what;
+  // The re-entries by the raster's later faces (Coverage::later) against Embree's, both with
+  // the first entries by the raster: the same re-entries, nearly the same frame, and only the
+  // rays that did not enter by the raster's face ask Embree again.
+  s.rasterReentry = false;
+  RenderStats embree;
+  const Frame c = renderer.render(cam, s, embree);
+  size_t moved = 0;
+  for (size_t i = 0; i < c.color.size(); ++i) moved += glm::length(c.color[i] - b.color[i]) > 1e-3f;
+  EXPECT_LE(moved, c.color.size() / 1000 + 1) << what << ", re-entries";
+  EXPECT_EQ(embree.raysInMesh, on.raysInMesh) << what;
+  EXPECT_NEAR(double(on.reentries), double(embree.reentries), 1e-3 * double(embree.reentries) + 2) << what;
+  EXPECT_NEAR(double(on.cellSteps), double(embree.cellSteps), 1e-4 * double(embree.cellSteps) + 8) << what;
+  EXPECT_LE(on.entryQueries, embree.entryQueries) << what;
+  if (embree.reentries > 0) {
+    EXPECT_LE(on.entryQueries, embree.entryQueries - embree.reentries / 2) << what;
+  }
 }
 
 // A torus field on a grid, a TF of many control points with a transparent end (the walk
@@ -288,6 +303,12 @@ TEST(Packets, RasterGivesPixelCentresOnEdgesToOneFace) {
     }
   EXPECT_EQ(inside, 33 * 33);  // centres 16-48 of each row and column
   EXPECT_EQ(missed, 0);
+  // With the later faces: none (a ray enters a convex mesh once), and the same first faces.
+  const EntryScene::Coverage all = entry.coverage(cam, 2, true, true);
+  EXPECT_TRUE(all.laterKept);
+  EXPECT_TRUE(all.later.empty());
+  EXPECT_EQ(all.laterFaces(32, 32).count, 0u);
+  EXPECT_EQ(all.entries, c.entries);
   std::printf("[ raster ] grid seen along z: %d centres, %d on another face than Embree's\n", inside, other);
 }
 
@@ -494,6 +515,97 @@ TEST_P(DatasetPackets, RasterFindsEmbreesFirstEntries) {
     EXPECT_LE(onlyEmbree, hits / 2000) << GetParam();
     EXPECT_LE(onlyRaster, hits / 2000) << GetParam();
   }
+}
+
+// Every face the raster gives a pixel (Coverage::entries, then Coverage::later) against the
+// entries Embree finds one after another along the pixel's ray: the same faces in the same
+// order, but where a pixel centre lies within rounding of an edge (a face next to Embree's at
+// the same depth, or Embree's hit on both faces of the edge).
+void expectRasterListsEmbreesEntries(const EntryScene& entry, const TetMesh& mesh, const Camera& cam,
+                                     const std::string& what, int* pixelsWithLater = nullptr) {
+  const EntryScene::Coverage c = entry.coverage(cam, 2, true, true);
+  ASSERT_FALSE(c.empty()) << what;
+  ASSERT_TRUE(c.laterKept) << what;
+  const auto corners = [&](uint32_t code) {
+    const glm::uvec4& q = mesh.tets[codeTet(code)];
+    const auto& fv = kFaceVertices[codeFace(code)];
+    return std::array<uint32_t, 3>{q[fv[0]], q[fv[1]], q[fv[2]]};
+  };
+  int pixels = 0, withLater = 0, same = 0, nextTo = 0, other = 0;
+  for (int y = 0; y < cam.height(); ++y)
+    for (int x = 0; x < cam.width(); ++x) {
+      const Ray ray = cam.ray(x + 0.5, y + 0.5);
+      std::vector<EntryHit> hits;
+      EntryHit hit;
+      float t = 0.0f;
+      for (uint32_t skip = kBoundary; hits.size() < 64 && entry.next(ray.origin, ray.direction, t, skip, hit);
+           t = hit.t, skip = hit.faceCode)
+        hits.push_back(hit);
+      std::vector<uint32_t> faces;
+      if (c.entry(x, y) != kBoundary) faces.push_back(c.entry(x, y));
+      const EntryScene::Coverage::Faces later = c.laterFaces(x, y);
+      if (later.count) {
+        ASSERT_NE(c.entry(x, y), kBoundary) << what << " pixel " << x << "," << y;
+      }
+      faces.insert(faces.end(), later.first, later.first + later.count);
+      if (hits.empty() && faces.empty()) continue;
+      ++pixels;
+      withLater += later.count > 0;
+      bool exact = hits.size() == faces.size(), near = exact;
+      for (size_t k = 0; k < hits.size() && k < faces.size(); ++k) {
+        if (faces[k] == hits[k].faceCode) continue;
+        exact = false;
+        // Another face: it shares a vertex with Embree's and is met at the same depth.
+        const auto fa = corners(faces[k]), fb = corners(hits[k].faceCode);
+        bool shares = false;
+        for (uint32_t i : fa) shares = shares || std::find(fb.begin(), fb.end(), i) != fb.end();
+        const glm::dvec3 A(mesh.positions[fa[0]]), B(mesh.positions[fa[1]]), C(mesh.positions[fa[2]]);
+        const glm::dvec3 n = glm::cross(B - A, C - A);
+        const double tf = glm::dot(n, A - glm::dvec3(ray.origin)) / glm::dot(n, glm::dvec3(ray.direction));
+        near = near && shares && std::abs(tf - hits[k].t) <= 1e-5 * (1.0 + std::abs(tf));
+      }
+      same += exact;
+      nextTo += !exact && near;
+      other += !exact && !near;
+    }
+  std::printf("[ raster ] %s %dx%d: %d pixels entered, %d with later faces; the same faces %d, next to them %d, "
+              "other %d\n",
+              what.c_str(), cam.width(), cam.height(), pixels, withLater, same, nextTo, other);
+  EXPECT_GT(pixels, 1000) << what;
+  EXPECT_GE(same, pixels - pixels / 500) << what;
+  EXPECT_LE(other, pixels / 2000 + 1) << what;
+  if (pixelsWithLater) *pixelsWithLater = withLater;
+}
+
+TEST_P(DatasetPackets, RasterListsEmbreesEntries) {
+  PHOTIC_REQUIRE_DATASETS(dir);
+  TetMesh mesh = loadMesh(dir + "/" + GetParam());
+  const EntryScene entry(mesh);
+  int withLater = 0;
+  for (const Camera& cam : {test::lookAt({1.3, -2.0, 1.1}, 180, 140, 35.0), test::lookAt({-2.2, 0.4, -0.8}, 128, 128, 28.0),
+                            test::lookAt({0.4, 2.2, 0.3}, 120, 100, 30.0, Projection::Orthographic, 1.2)}) {
+    int n = 0;
+    expectRasterListsEmbreesEntries(entry, mesh, cam, GetParam(), &n);
+    withLater += n;
+  }
+  // The torso's skin and organ surfaces and the post's hole: rays that leave and enter again.
+  if (std::string(GetParam()).find("bluntfin") == std::string::npos) {
+    EXPECT_GT(withLater, 100) << GetParam();
+  }
+}
+
+// The same on a mesh that is not convex without the data sets: the torus grid's walked part
+// (empty-space skipping leaves out its far corners and the field's transparent end), whose
+// boundary rays leave and enter again.
+TEST(Packets, RasterListsEmbreesEntriesOfAWalkedPart) {
+  RenderFixture fx(torusGrid(14), torusTf(1.0f));
+  RenderSettings s;
+  const std::shared_ptr<const Renderer::WalkRegion> region = fx.renderer->walkRegion(s);
+  ASSERT_TRUE(region && region->entry);
+  int withLater = 0;
+  expectRasterListsEmbreesEntries(*region->entry, fx.mesh, test::lookAt({1.4, -2.1, 1.6}, 96, 80, 40.0), "walked part",
+                                  &withLater);
+  EXPECT_GT(withLater, 50);
 }
 
 INSTANTIATE_TEST_SUITE_P(Shared, DatasetPackets,
