@@ -29,14 +29,15 @@ if(PHOTIC_BUILD_TESTS)
 endif()
 
 # A frame renderer without image output, for callgrind (bench/profile_frame.cpp says why).
-add_executable(photic_profile_frame bench/profile_frame.cpp cli/scene_setup.cpp cli/exit_code.cpp)
+# cli/huge_pages.cpp: the same allocation of big blocks as the photic executable.
+add_executable(photic_profile_frame bench/profile_frame.cpp cli/scene_setup.cpp cli/exit_code.cpp cli/huge_pages.cpp)
 target_include_directories(photic_profile_frame PRIVATE ${CMAKE_SOURCE_DIR})
 target_link_libraries(photic_profile_frame PRIVATE photic::render photic_warnings)
 
 # Micro-benchmarks of the inner loops (Google Benchmark; bench/micro.cpp says what they time).
 find_package(benchmark QUIET)
 if(benchmark_FOUND)
-  add_executable(photic_micro bench/micro.cpp cli/scene_setup.cpp cli/exit_code.cpp)
+  add_executable(photic_micro bench/micro.cpp cli/scene_setup.cpp cli/exit_code.cpp cli/huge_pages.cpp)
   target_include_directories(photic_micro PRIVATE ${CMAKE_SOURCE_DIR})
   target_compile_definitions(photic_micro PRIVATE PHOTIC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   target_link_libraries(photic_micro PRIVATE photic::render benchmark::benchmark photic_warnings)

@@ -1,6 +1,7 @@
 #include "cli/scene_setup.h"
 
 #include "cli/commands.h"
+#include "cli/huge_pages.h"
 
 #include <malloc.h>
 
@@ -95,6 +96,7 @@ bool refreshTable(PreparedScene& prepared, const SceneDesc& scene) {
 }
 
 std::unique_ptr<PreparedScene> prepareScene(const SceneDesc& scene) {
+  keepFreedBlocks(false);
   auto p = std::make_unique<PreparedScene>();
   Timer all, stage;
   p->mesh = loadMesh(scene.mesh);
@@ -126,6 +128,8 @@ std::unique_ptr<PreparedScene> prepareScene(const SceneDesc& scene) {
   // Give what loading and these releases freed back to the system: glibc keeps freed heap
   // pages resident otherwise (the parser's buffers, the raw mesh), hundreds of MB on a big mesh.
   malloc_trim(0);
+  // From here big blocks freed are kept for the frames' layers (cli/huge_pages.h).
+  keepFreedBlocks(true);
   p->times.firstRay = all.seconds();
   return p;
 }

@@ -1,0 +1,158 @@
+// The photic executable's operator new and delete: blocks of 4 MB and more (a mesh's arrays,
+// the file bytes a loader parses, a frame's layers and raster) come 2 MB-aligned and advised
+// for transparent huge pages (madvise MADV_HUGEPAGE); the rest are malloc's as before. Where
+// the kernel's THP mode is "madvise" (as on the machine of docs/performance.md) only advised
+// memory gets huge pages, and there the first touch of a 4 KB page costs about 11 us: 64 MB
+// took 177-183 ms to fill the first time, 7-9 ms in huge pages. In mode "always" the advice
+// changes nothing, in "never" it is ignored.
+//
+// While keepFreedBlocks(true) holds, a big block freed is kept (up to kKeptBlocks of them,
+// kKeptBytes in all) for the next request of the same rounded size, so that a frame's layers
+// serve the next frame's instead of going back to the kernel and being faulted in (a huge
+// page zeroed at a time) again.
+// Every block is malloc's (aligned_alloc), so free releases it whoever frees it. Not under
+// AddressSanitizer or ThreadSanitizer, which bring their own operator new.
+#include <sys/mman.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <cstdlib>
+#include <mutex>
+#include <new>
+
+#include "cli/huge_pages.h"
+
+#if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+
+namespace {
+
+constexpr std::size_t kHugePage = std::size_t(2) << 20;
+constexpr std::size_t kHugeFrom = std::size_t(4) << 20;
+constexpr int kKeptBlocks = 16;
+constexpr std::size_t kKeptBytes = std::size_t(128) << 20;
+
+std::size_t rounded(std::size_t n) { return (n + kHugePage - 1) & ~(kHugePage - 1); }
+
+// The freed big blocks kept, oldest first. A plain array under a mutex that is constant-
+// initialised: usable from the first allocation in the process to the last.
+struct Kept {
+  std::mutex mutex;
+  void* block[kKeptBlocks] = {};
+  std::size_t size[kKeptBlocks] = {};
+  int count = 0;
+  std::size_t bytes = 0;
+  bool on = false;
+
+  void* take(std::size_t size) {
+    std::lock_guard<std::mutex> lock(mutex);
+    for (int i = count - 1; i >= 0; --i)
+      if (this->size[i] == size) {
+        void* p = block[i];
+        bytes -= size;
+        for (int j = i; j + 1 < count; ++j) {
+          block[j] = block[j + 1];
+          this->size[j] = this->size[j + 1];
+        }
+        --count;
+        return p;
+      }
+    return nullptr;
+  }
+  void setOn(bool keep) {
+    void* all[kKeptBlocks];
+    int n = 0;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      on = keep;
+      if (keep) return;
+      for (; n < count; ++n) all[n] = block[n];
+      count = 0;
+      bytes = 0;
+    }
+    for (int i = 0; i < n; ++i) std::free(all[i]);
+  }
+  void keep(void* p, std::size_t size) {
+    void* evicted[kKeptBlocks];
+    int n = 0;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      while (on && count > 0 && (count == kKeptBlocks || bytes + size > kKeptBytes)) {
+        evicted[n++] = block[0];
+        bytes -= this->size[0];
+        for (int j = 0; j + 1 < count; ++j) {
+          block[j] = block[j + 1];
+          this->size[j] = this->size[j + 1];
+        }
+        --count;
+      }
+      if (on && size <= kKeptBytes) {
+        block[count] = p;
+        this->size[count] = size;
+        ++count;
+        bytes += size;
+        p = nullptr;
+      }
+    }
+    for (int i = 0; i < n; ++i) std::free(evicted[i]);
+    std::free(p);
+  }
+};
+Kept kept;
+
+void* allocate(std::size_t n) noexcept {
+  if (n < kHugeFrom) return std::malloc(n ? n : 1);
+  if (n > SIZE_MAX - kHugePage) return nullptr;
+  const std::size_t size = rounded(n);
+  if (void* p = kept.take(size)) return p;
+  void* p = std::aligned_alloc(kHugePage, size);
+  if (p) madvise(p, size, MADV_HUGEPAGE);  // advice only: where it fails, 4 KB pages as before
+  return p;
+}
+
+void* allocateOrThrow(std::size_t n) {
+  for (;;) {
+    if (void* p = allocate(n)) return p;
+    std::new_handler handler = std::get_new_handler();
+    if (!handler) throw std::bad_alloc();
+    handler();
+  }
+}
+
+void* allocateOrNull(std::size_t n) noexcept {
+  try {
+    return allocateOrThrow(n);
+  } catch (...) {
+    return nullptr;
+  }
+}
+
+// A block of n bytes (as asked of operator new): a big one is kept for reuse.
+void release(void* p, std::size_t n) noexcept {
+  if (p && n >= kHugeFrom) {
+    kept.keep(p, rounded(n));
+    return;
+  }
+  std::free(p);
+}
+
+}  // namespace
+
+void* operator new(std::size_t n) { return allocateOrThrow(n); }
+void* operator new[](std::size_t n) { return allocateOrThrow(n); }
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept { return allocateOrNull(n); }
+void* operator new[](std::size_t n, const std::nothrow_t&) noexcept { return allocateOrNull(n); }
+// Without the size, a block cannot be kept: freed.
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t n) noexcept { release(p, n); }
+void operator delete[](void* p, std::size_t n) noexcept { release(p, n); }
+
+void photic::keepFreedBlocks(bool on) { kept.setOn(on); }
+
+#else
+
+void photic::keepFreedBlocks(bool) {}
+
+#endif

@@ -1,0 +1,13 @@
+#pragma once
+// The photic executable's allocation of big blocks in transparent huge pages, and the freed
+// ones it keeps for reuse (cli/huge_pages.cpp).
+
+namespace photic {
+
+// Whether big blocks freed are kept for reuse (off at the start). Off while a scene is loaded
+// and prepared, so that what the loader and the mesh's build free goes back to the system as
+// before (the process's peak stays what it was), and on for the frames, whose layers then
+// serve the next frame's. Turning it off frees the blocks kept.
+void keepFreedBlocks(bool on);
+
+}  // namespace photic

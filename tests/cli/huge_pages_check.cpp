@@ -1,0 +1,112 @@
+// cli/huge_pages.cpp, the photic executable's operator new and delete, in a test binary of
+// its own (it replaces them for the whole program): big blocks 2 MB-aligned, freed ones kept
+// for the next request of the same rounded size only while keepFreedBlocks(true) holds, at
+// most 16 of them and 128 MB in all, the oldest given back first; requests that cannot be
+// met still throw std::bad_alloc.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
+#include <new>
+#include <vector>
+
+#include "cli/huge_pages.h"
+
+namespace {
+
+constexpr size_t kMB = size_t(1) << 20;
+
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define PHOTIC_SKIP_UNDER_SANITIZERS() GTEST_SKIP() << "the sanitizer's own operator new is in use"
+#else
+#define PHOTIC_SKIP_UNDER_SANITIZERS() (void)0
+#endif
+
+TEST(HugePages, BigBlocksAreAlignedToHugePages) {
+  PHOTIC_SKIP_UNDER_SANITIZERS();
+  for (size_t n : {4 * kMB, 4 * kMB + 1, 13 * kMB + 7}) {
+    void* p = ::operator new(n);
+    EXPECT_EQ(reinterpret_cast<uintptr_t>(p) % (2 * kMB), 0u) << n;
+    std::memset(p, 0x5A, n);  // all of it is ours
+    ::operator delete(p, n);
+  }
+  // A vector's storage is such a block too.
+  std::vector<float> v(2 * kMB);
+  EXPECT_EQ(reinterpret_cast<uintptr_t>(v.data()) % (2 * kMB), 0u);
+}
+
+TEST(HugePages, FreedBlocksServeTheNextRequestOfTheSameSizeWhileKept) {
+  PHOTIC_SKIP_UNDER_SANITIZERS();
+  photic::keepFreedBlocks(true);
+  const size_t n = 6 * kMB - 1000;
+  auto* p = static_cast<unsigned char*>(::operator new(n));
+  std::memset(p, 0xAB, n);
+  ::operator delete(p, n);
+  // 6 MB rounds to the same 6 MB: the kept block, as it was left.
+  auto* q = static_cast<unsigned char*>(::operator new(6 * kMB));
+  EXPECT_EQ(q, p);
+  EXPECT_EQ(q[0], 0xAB);
+  EXPECT_EQ(q[n - 1], 0xAB);
+  // Another size does not take it.
+  ::operator delete(q, 6 * kMB);
+  void* r = ::operator new(10 * kMB);
+  EXPECT_NE(r, static_cast<void*>(q));
+  ::operator delete(r, 10 * kMB);
+  photic::keepFreedBlocks(false);
+}
+
+TEST(HugePages, AtMostSixteenBlocksAndTheNewestKept) {
+  PHOTIC_SKIP_UNDER_SANITIZERS();
+  photic::keepFreedBlocks(false);  // none kept from before
+  photic::keepFreedBlocks(true);
+  const size_t n = 4 * kMB;
+  std::vector<void*> blocks;
+  for (int i = 0; i < 17; ++i) blocks.push_back(::operator new(n));
+  for (void* p : blocks) ::operator delete(p, n);
+  // The last 16 freed come back (the first was given back to malloc when the 17th came).
+  std::vector<void*> again;
+  for (int i = 0; i < 16; ++i) again.push_back(::operator new(n));
+  std::vector<void*> newest(blocks.begin() + 1, blocks.end());
+  std::sort(newest.begin(), newest.end());
+  std::vector<void*> got = again;
+  std::sort(got.begin(), got.end());
+  EXPECT_EQ(got, newest);
+  for (void* p : again) ::operator delete(p, n);
+  photic::keepFreedBlocks(false);
+}
+
+TEST(HugePages, AtMost128MegabytesKept) {
+  PHOTIC_SKIP_UNDER_SANITIZERS();
+  photic::keepFreedBlocks(false);
+  photic::keepFreedBlocks(true);
+  const size_t n = 60 * kMB;  // not touched: address space only
+  void* a = ::operator new(n);
+  void* b = ::operator new(n);
+  void* c = ::operator new(n);
+  ::operator delete(a, n);
+  ::operator delete(b, n);
+  ::operator delete(c, n);  // 180 MB: a goes back
+  void* x = ::operator new(n);
+  void* y = ::operator new(n);
+  EXPECT_TRUE((x == c && y == b) || (x == b && y == c));
+  ::operator delete(x, n);
+  ::operator delete(y, n);
+  // A block bigger than all that may be kept is not kept.
+  void* huge = ::operator new(200 * kMB);
+  ::operator delete(huge, 200 * kMB);
+  photic::keepFreedBlocks(false);
+}
+
+TEST(HugePages, RequestsThatCannotBeMetThrow) {
+  PHOTIC_SKIP_UNDER_SANITIZERS();
+  const size_t impossible = SIZE_MAX / 2;
+  EXPECT_THROW(static_cast<void>(::operator new(impossible)), std::bad_alloc);
+  EXPECT_EQ(::operator new(impossible, std::nothrow), nullptr);
+  // Small requests are malloc's, zero bytes included.
+  void* p = ::operator new(0);
+  EXPECT_NE(p, nullptr);
+  ::operator delete(p);
+}
+
+}  // namespace
