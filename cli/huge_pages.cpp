@@ -19,6 +19,7 @@
 #include <cstdlib>
 #include <mutex>
 #include <new>
+#include <type_traits>
 
 #include "cli/huge_pages.h"
 
@@ -76,7 +77,8 @@ struct Kept {
     int n = 0;
     {
       std::lock_guard<std::mutex> lock(mutex);
-      while (on && count > 0 && (count == kKeptBlocks || bytes + size > kKeptBytes)) {
+      // Room made by the oldest, for a block that may be kept at all.
+      while (on && size <= kKeptBytes && count > 0 && (count == kKeptBlocks || bytes + size > kKeptBytes)) {
         evicted[n++] = block[0];
         bytes -= this->size[0];
         for (int j = 0; j + 1 < count; ++j) {
@@ -98,6 +100,7 @@ struct Kept {
   }
 };
 Kept kept;
+static_assert(std::is_trivially_destructible_v<Kept>, "kept must outlive every operator delete at exit");
 
 void* allocate(std::size_t n) noexcept {
   if (n < kHugeFrom) return std::malloc(n ? n : 1);

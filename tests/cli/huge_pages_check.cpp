@@ -92,9 +92,14 @@ TEST(HugePages, AtMost128MegabytesKept) {
   EXPECT_TRUE((x == c && y == b) || (x == b && y == c));
   ::operator delete(x, n);
   ::operator delete(y, n);
-  // A block bigger than all that may be kept is not kept.
+  // A block bigger than all that may be kept is not kept, and takes none of the others' room.
   void* huge = ::operator new(200 * kMB);
   ::operator delete(huge, 200 * kMB);
+  void* x2 = ::operator new(n);
+  void* y2 = ::operator new(n);
+  EXPECT_TRUE((x2 == x && y2 == y) || (x2 == y && y2 == x));
+  ::operator delete(x2, n);
+  ::operator delete(y2, n);
   photic::keepFreedBlocks(false);
 }
 
