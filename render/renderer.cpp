@@ -1046,9 +1046,12 @@ glm::vec4 Renderer::tracePixel(const Camera& camera, const RenderSettings& s, in
   PixelOut out;
   RenderStats st;
   const std::shared_ptr<const WalkRegion> region = walkRegion(s);
-  // The entry face the frame's raster gives this pixel, so that the trace is the frame's ray.
+  // The entry faces the frame's raster gives this pixel, so that the trace is the frame's ray
+  // (own: the raster made for this call; out.later points into it, so it lives until the
+  // walk is done).
+  EntryScene::Coverage own;
   if (s.coverageCull && s.rasterEntry && x >= 0 && y >= 0 && x < camera.width() && y < camera.height()) {
-    const EntryScene::Coverage own = raster ? EntryScene::Coverage{} : entryRaster(camera, s);
+    if (!raster) own = entryRaster(camera, s);
     const EntryScene::Coverage& c = raster ? *raster : own;
     out.firstFace = c.entry(x, y);
     out.later = c.laterFaces(x, y);
