@@ -39,6 +39,11 @@ bool writeRows(std::FILE* file, int width, int height, png_bytep* rows, png_text
     return false;
   }
   png_init_io(png, file);
+  // zlib level 3 and the Sub filter on every row, not libpng's level 6 with its filter chosen
+  // per row from all five: a 1024x1024 frame written 2-3x faster (docs/performance.md item
+  // 30), in a file 31-66 % larger (Oxygen Post's: 78 KB against 47 KB). The same pixels.
+  png_set_compression_level(png, 3);
+  png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
   png_set_IHDR(png, info, png_uint_32(width), png_uint_32(height), 8, PNG_COLOR_TYPE_RGB_ALPHA, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_set_sRGB_gAMA_and_cHRM(png, info, PNG_sRGB_INTENT_ABSOLUTE);
