@@ -62,11 +62,14 @@ MpiWorld::MpiWorld() {
   MPI_Init_thread(nullptr, nullptr, MPI_THREAD_SERIALIZED, &provided);
   MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
   MPI_Comm_size(MPI_COMM_WORLD, &size_);
-  initialised_ = true;
+  std::atexit([] {
+    int finalized = 0;
+    MPI_Finalized(&finalized);
+    if (!finalized) MPI_Finalize();
+  });
   // Rank 0 talks to the other ranks from a thread of its own while its main thread renders.
   if (provided < MPI_THREAD_SERIALIZED) {
     MPI_Finalize();
-    initialised_ = false;
     refuse(rank_, "the MPI library does not support MPI_THREAD_SERIALIZED, which photic sweep needs under mpirun");
   }
 #else
@@ -78,11 +81,7 @@ MpiWorld::MpiWorld() {
 #endif
 }
 
-MpiWorld::~MpiWorld() {
-#ifdef PHOTIC_WITH_MPI
-  if (initialised_) MPI_Finalize();
-#endif
-}
+MpiWorld::~MpiWorld() = default;
 
 #ifdef PHOTIC_WITH_MPI
 

@@ -14,7 +14,10 @@ class MpiWorld {
   // launcher in a build without MPI: InputError on rank 0 (the ranks would each run the
   // whole sweep), a silent exit 2 on the others.
   MpiWorld();
-  ~MpiWorld();  // MPI_Finalize, once every rank is done
+  // MPI_Finalize (which waits for every rank) runs when the process exits, after main has
+  // printed rank 0's error: a rank that finalised and exited first, with the sweep's code,
+  // would have mpirun kill rank 0 before it says why.
+  ~MpiWorld();
   MpiWorld(const MpiWorld&) = delete;
   MpiWorld& operator=(const MpiWorld&) = delete;
 
@@ -32,7 +35,6 @@ class MpiWorld {
 
  private:
   int rank_ = 0, size_ = 1;
-  bool initialised_ = false;
   std::string host_;
 };
 
