@@ -269,7 +269,7 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
 
   const int* const cellBase = reinterpret_cast<const int*>(cells_.data());
   const float* const vertBase = reinterpret_cast<const float*>(vertices_.data());
-  const int* const bitsBase = region ? reinterpret_cast<const int*>(region->walkBits.data()) : nullptr;
+  const int* const maskBase = region ? reinterpret_cast<const int*>(region->exitMasks.data()) : nullptr;
   const vf zero = c(0.0f), one = c(1.0f), et = c(s.earlyTermination);
   const vi maxSteps = ci(s.maxSteps), boundary = ci(int(kBoundary)), bias = ci(int(kBias));
   uint64_t vectorSteps = 0;
@@ -280,7 +280,15 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
     // Lanes that are not live read record 0 and vertex 0 (their values are not used).
     const vi face = ldi(L.face);
     alignas(64) int32_t off[N];
-    storei(off, isll<3>(blendi(lv, ci(0), ldi(L.tet))));  // 8 words each
+    const vi tet = blendi(lv, ci(0), ldi(L.tet));
+    // The walked part's mask word of each lane's cell (WalkRegion::exitMasks), asked for
+    // first: it depends on the cell alone, so its load overlaps the step's work.
+    vi maskWord = ci(0);
+    if (maskBase) {
+      storei(off, isrl<3>(tet));
+      maskWord = loadWords(maskBase, off);
+    }
+    storei(off, isll<3>(tet));  // 8 words each
     vi q[4], nbs[4];
     loadRecords(cellBase, off, q, nbs);
     vi vid = q[0];
@@ -323,15 +331,17 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
     const vf dX = pickX(dk), dY = pickY(dk), eY = pickY(e);
     const vf xz = pickX(rz), xs = pickX(rs), yz = pickY(rz), ys = pickY(rs);
     // The exit face: the local index of r[which+2] in the cell, and the neighbour across it.
-    vi nb = nbs[3];
-    for (int k = 2; k >= 0; --k) nb = blendi(ieq(q[k], oid), nb, nbs[k]);
+    vi nb = nbs[3], exitFace = ci(3);
+    for (int k = 2; k >= 0; --k) {
+      const vm at = ieq(q[k], oid);
+      nb = blendi(at, nb, nbs[k]);
+      exitFace = blendi(at, exitFace, ci(k));
+    }
     ok = landnot(ok, ieq(nb, boundary));
     const vi nbTet = isrl<2>(nb);
-    if (bitsBase) {
-      // Lanes not ok read word 0.
-      storei(off, isrl<5>(blendi(ok, ci(0), nbTet)));
-      const vi word = loadWords(bitsBase, off);
-      const vi bit = iand(isrlv(word, iand(nbTet, ci(31))), ci(1));
+    if (maskBase) {
+      // The neighbour across the exit face is walked: bit 4 (tet mod 8) + exit face.
+      const vi bit = iand(isrlv(maskWord, iadd(isll<2>(iand(tet, ci(7))), exitFace)), ci(1));
       ok = land(ok, ieq(bit, ci(1)));
     }
     // crossing(v, x, y, d[ix], -e[iy], -d[iy]).

@@ -938,7 +938,8 @@ uint64_t Renderer::ownBytes() const {
   uint64_t bytes = cells_.capacity() * sizeof(WalkCell) + vertices_.capacity() * sizeof(glm::vec4);
   std::lock_guard<std::mutex> lock(regionMutex_);
   for (const auto& [key, region] : regions_)
-    if (region) bytes += region->walkBits.capacity() * sizeof(uint32_t) + region->entry->bytes();
+    if (region)
+      bytes += (region->walkBits.capacity() + region->exitMasks.capacity()) * sizeof(uint32_t) + region->entry->bytes();
   return bytes;
 }
 
@@ -1009,6 +1010,18 @@ std::shared_ptr<const Renderer::WalkRegion> Renderer::walkRegion(const RenderSet
     region->walkBits.swap(grown);
   }
   for (uint32_t bits : region->walkBits) region->walkedTets += uint64_t(__builtin_popcount(bits));
+  region->exitMasks.assign((m + 7) / 8, 0u);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, region->exitMasks.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t w = r.begin(); w != r.end(); ++w) {
+      uint32_t bits = 0;
+      for (size_t t = 8 * w; t < std::min(m, 8 * w + 8); ++t)
+        for (uint32_t f = 0; f < 4; ++f) {
+          const uint32_t nb = cells_[t].neighbor[f];
+          if (nb != kBoundary && region->walked(codeTet(nb))) bits |= 1u << (4 * (t - 8 * w) + f);
+        }
+      region->exitMasks[w] = bits;
+    }
+  });
   // Not worth the extra Embree queries when little can be skipped.
   std::shared_ptr<const WalkRegion> result;
   if (double(region->walkedTets) <= 0.9 * double(m)) {

@@ -185,6 +185,10 @@ class Renderer {
   // function and isovalues, kept for the next frames (a few at once).
   struct WalkRegion {
     std::vector<uint32_t> walkBits;  // bit t: tet t is walked
+    // Per tet 4 bits, 8 tets per word: bit 4 (t mod 8) + f of word t / 8 says that the
+    // neighbour across face f of tet t is walked (none: 0). The packet walk reads the word of
+    // the cell it is in, with the cell's record, not the bit of the next cell once known.
+    std::vector<uint32_t> exitMasks;
     std::unique_ptr<EntryScene> entry;
     uint64_t walkedTets = 0;
     double buildSeconds = 0;
