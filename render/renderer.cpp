@@ -1010,21 +1010,21 @@ std::shared_ptr<const Renderer::WalkRegion> Renderer::walkRegion(const RenderSet
     region->walkBits.swap(grown);
   }
   for (uint32_t bits : region->walkBits) region->walkedTets += uint64_t(__builtin_popcount(bits));
-  region->exitMasks.assign((m + 7) / 8, 0u);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, region->exitMasks.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t w = r.begin(); w != r.end(); ++w) {
-      uint32_t bits = 0;
-      for (size_t t = 8 * w; t < std::min(m, 8 * w + 8); ++t)
-        for (uint32_t f = 0; f < 4; ++f) {
-          const uint32_t nb = cells_[t].neighbor[f];
-          if (nb != kBoundary && region->walked(codeTet(nb))) bits |= 1u << (4 * (t - 8 * w) + f);
-        }
-      region->exitMasks[w] = bits;
-    }
-  });
   // Not worth the extra Embree queries when little can be skipped.
   std::shared_ptr<const WalkRegion> result;
   if (double(region->walkedTets) <= 0.9 * double(m)) {
+    region->exitMasks.assign((m + 7) / 8, 0u);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, region->exitMasks.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
+      for (size_t w = r.begin(); w != r.end(); ++w) {
+        uint32_t bits = 0;
+        for (size_t t = 8 * w; t < std::min(m, 8 * w + 8); ++t)
+          for (uint32_t f = 0; f < 4; ++f) {
+            const uint32_t nb = cells_[t].neighbor[f];
+            if (nb != kBoundary && region->walked(codeTet(nb))) bits |= 1u << (4 * (t - 8 * w) + f);
+          }
+        region->exitMasks[w] = bits;
+      }
+    });
     std::vector<uint32_t> faces;
     for (uint32_t t = 0; t < uint32_t(m); ++t) {
       if (!region->walked(t)) continue;
