@@ -241,9 +241,7 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
       outs[i].farthestEntry = farthest;
       const Ray ray = camera.ray(x + 0.5, y + 0.5);
       const float back = startDistance(ray);
-      outs[i].firstFace = coverage.entry(x, y);
-      outs[i].later = coverage.laterFaces(x, y);
-      outs[i].laterKept = coverage.laterKept;
+      outs[i].entriesFrom(coverage, x, y);
       if (beginWalk<kIso>(Ray{ray.origin - back * ray.direction, ray.direction}, back, entry, outs[i].firstFace,
                           walks[i], stats)) {
         pixel[i] = p;

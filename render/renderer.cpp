@@ -77,6 +77,12 @@ struct Renderer::PixelOut {
   bool laterKept = false;
   uint32_t laterNext = 0;
   float lineStrength = NAN, lineScaled = NAN;
+  // The entry faces the frame's raster gives pixel (x, y); c must outlive the walk.
+  void entriesFrom(const EntryScene::Coverage& c, int x, int y) {
+    firstFace = c.entry(x, y);
+    later = c.laterFaces(x, y);
+    laterKept = c.laterKept;
+  }
 };
 
 namespace {
@@ -903,9 +909,7 @@ Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStat
           PixelOut out;
           out.pelHint = &hint;
           out.farthestEntry = farthest;
-          out.firstFace = coverage.entry(x, y);
-          out.later = coverage.laterFaces(x, y);
-          out.laterKept = coverage.laterKept;
+          out.entriesFrom(coverage, x, y);
           Ray ray = camera.ray(x + 0.5, y + 0.5);
           float back = startDistance(ray);
           Ray walk{ray.origin - back * ray.direction, ray.direction};
@@ -1065,10 +1069,7 @@ glm::vec4 Renderer::tracePixel(const Camera& camera, const RenderSettings& s, in
   EntryScene::Coverage own;
   if (s.coverageCull && s.rasterEntry && x >= 0 && y >= 0 && x < camera.width() && y < camera.height()) {
     if (!raster) own = entryRaster(camera, s);
-    const EntryScene::Coverage& c = raster ? *raster : own;
-    out.firstFace = c.entry(x, y);
-    out.later = c.laterFaces(x, y);
-    out.laterKept = c.laterKept;
+    out.entriesFrom(raster ? *raster : own, x, y);
   }
   dispatch(walk, back, s, makeView(camera), region.get(), out, st, &steps);
   return overBackground(out.acc, s.background);
