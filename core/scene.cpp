@@ -718,6 +718,7 @@ void fields(Io& io, RenderDesc& r) {
   io.field("coverage_cull", r.coverageCull);
   io.field("raster_entry", r.rasterEntry);
   io.field("raster_reentry", r.rasterReentry);
+  io.field("pel_batch", r.pelBatch);
 }
 
 template <class Io>

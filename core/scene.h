@@ -160,6 +160,7 @@ struct RenderDesc {
   bool coverageCull = true;  // rays that cannot enter skip Embree's query (EntryScene::Coverage)
   bool rasterEntry = true;   // with the cull: first entries by a raster of the entry faces, not Embree
   bool rasterReentry = true; // with the raster: re-entries by its later faces per pixel, not Embree
+  bool pelBatch = true;      // the packet walk's line tests on opaque surfaces at its tile's end, in vector lanes
 };
 
 struct OutputDesc {

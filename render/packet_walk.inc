@@ -133,6 +133,9 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
   // One hint for the line test (PelHint) for all lanes: the lanes' schedule is fixed per
   // tile, so the result stays independent of the thread count.
   PelHint hint;
+  // The tests that wait for the tile's end (RenderSettings::pelBatch), there 16 at a time.
+  PelWait wait;
+  PelWait* const waitFor = kIso && s.pelBatch ? &wait : nullptr;
   const int isoCount = kIso ? static_cast<int>(s.isosurfaces.size()) : 0;
   int pixel[N];
   int next = 0;
@@ -238,6 +241,7 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
       walks[i] = Walk{};
       outs[i] = PixelOut{};
       outs[i].pelHint = &hint;
+      outs[i].pelWait = waitFor;
       outs[i].farthestEntry = farthest;
       const Ray ray = camera.ray(x + 0.5, y + 0.5);
       const float back = startDistance(ray);
@@ -258,7 +262,10 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
     stats.cellSteps += w.cellSteps;
     stats.behindEyeSteps += w.behindEye;
     stats.ambiguousExits += w.ambiguous;
-    storePixel(pixel[i], outs[i]);
+    if (outs[i].waiting >= 0)
+      wait.pixels.emplace_back(pixel[i], outs[i]);
+    else
+      storePixel(pixel[i], outs[i]);
   };
 
   uint32_t live = 0;
@@ -508,4 +515,28 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
   }
   stats.cellSteps += vectorSteps;
   stats.packetSteps += vectorSteps;
+  // The tests that waited, in the order their rays met the surface (runs of one isosurface
+  // together), and their pixels: the colour with the line or without it.
+  if (!wait.queries.empty()) {
+    const size_t n = wait.queries.size();
+    wait.results.resize(n);
+    for (size_t a = 0, b = 0; a < n; a = b) {
+      for (b = a + 1; b < n && wait.iso[b] == wait.iso[a];) ++b;
+      pel_.evaluateAll(&wait.queries[a], b - a, view.eye, s.isosurfaces[size_t(wait.iso[a])].pel, stats.pel, &hint,
+                       &wait.results[a]);
+    }
+    for (auto& [p, out] : wait.pixels) {
+      const size_t k = size_t(out.waiting);
+      const PelResult& r = wait.results[k];
+      if (wait.first[k]) {
+        out.line = r.line;
+        if (r.valid) {
+          out.lineStrength = r.strength;
+          out.lineScaled = r.scaled;
+        }
+      }
+      out.acc = r.line ? wait.withLine[k] : wait.without[k];
+      storePixel(p, out);
+    }
+  }
 }

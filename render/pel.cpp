@@ -9,6 +9,13 @@
 #else
 #define PHOTIC_PEL_SSE 0
 #endif
+// evaluateAll's tests in AVX-512 lanes (evaluate16), where the CPU has it.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#include <immintrin.h>
+#define PHOTIC_PEL_VECTORS 1
+#else
+#define PHOTIC_PEL_VECTORS 0
+#endif
 
 namespace photic {
 
@@ -372,6 +379,47 @@ glm::vec3 PelDetector::illuminationGradient(const Stencil& st, const glm::vec3& 
   return du * st.u + dv * st.v;
 }
 
+float PelDetector::sideMax(const Sample& c, const glm::vec3& x, const glm::vec3& w, float v1, float d,
+                           float firstSign, bool stopEarly, const Stencil* near, const glm::vec3& light,
+                           float measureScale, const PelSpec& spec, PelStats& stats) const {
+  float vmax = -INFINITY;
+  for (float sign : {firstSign, -firstSign}) {
+    Sample side;
+    side.p = x + sign * d * w;
+    side.tet = locate(side.p, c.tet, side.grad, stats, &side.radius);
+    if (side.tet == kBoundary) continue;
+    Stencil sst;
+    placeStencil(side, spec, sst, near, nullptr);
+    unsigned rest = 0xFu;
+    const float I0 = illumination(side.p, side.grad, light);
+    if (stopEarly && sst.delta > 0.0f) {
+      // The pair of samples along the basis vector nearer to w first: |grad I| at the
+      // side is at least that pair's |dI|, which often rules the hit out already, and the
+      // other pair is then not located. The margin covers the rounding of |grad I| (a
+      // few ulps), so this rules out only what the full gradient would: the same lines.
+      const int a = std::abs(glm::dot(w, sst.u)) >= std::abs(glm::dot(w, sst.v)) ? 0 : 2;
+      locateSamples(sst, 3u << a, stats);
+      rest &= ~(3u << a);
+      if (sst.inside[a] || sst.inside[a + 1]) {
+        float I[4];  // the other pair's are 0 (not located yet)
+        illumination4(sst.p, sst.grad, sst.inside, light, I);
+        const float bound = std::abs(pairDerivative(sst, I, I0, a, a + 1)) * (1.0f - kPairMargin);
+        if ((v1 - std::max(vmax, bound)) * measureScale <= spec.epsilon) {
+          vmax = std::max(vmax, bound);
+          break;
+        }
+      }
+    }
+    locateSamples(sst, rest, stats);
+    bool sideOk = false;
+    const glm::vec3 g = illuminationGradient(sst, light, I0, sideOk);
+    if (!sideOk) continue;
+    vmax = std::max(vmax, glm::length(g));
+    if (stopEarly && (v1 - vmax) * measureScale <= spec.epsilon) break;
+  }
+  return vmax;
+}
+
 PelResult PelDetector::evaluate(const glm::vec3& x, uint32_t tet, const glm::vec3& eye, float pixelSize,
                                 const PelSpec& spec, PelStats& stats, PelHint* hint) const {
   PelResult result;
@@ -398,54 +446,16 @@ PelResult PelDetector::evaluate(const glm::vec3& x, uint32_t tet, const glm::vec
     const glm::vec3 w = g1 / v1;
     // The measure of a strength, and the threshold it must pass.
     const float measureScale = spec.test == PelTest::Paper ? 1.0f : scale * scale;
-    // |grad I| at x -+ d w; -inf where neither side is inside the mesh. With stopEarly, once
-    // one side already rules the line out (v1 - v_side is an upper bound of the strength),
-    // the other is not evaluated.
     // The side first where |grad I| is likely the larger (d|grad I|/dw = w.H w, estimated by
     // the centre stencil's curvature along w): it is the one more likely to rule the line out.
     const float firstSign = curvature > 0.0f ? 1.0f : -1.0f;
-    auto sideMax = [&](float d, bool stopEarly, const Stencil* near) {
-      float vmax = -INFINITY;
-      for (float sign : {firstSign, -firstSign}) {
-        Sample side;
-        side.p = x + sign * d * w;
-        side.tet = locate(side.p, c.tet, side.grad, stats, &side.radius);
-        if (side.tet == kBoundary) continue;
-        Stencil sst;
-        placeStencil(side, spec, sst, near, nullptr);
-        unsigned rest = 0xFu;
-        const float I0 = illumination(side.p, side.grad, light);
-        if (stopEarly && sst.delta > 0.0f) {
-          // The pair of samples along the basis vector nearer to w first: |grad I| at the
-          // side is at least that pair's |dI|, which often rules the hit out already, and the
-          // other pair is then not located. The margin covers the rounding of |grad I| (a
-          // few ulps), so this rules out only what the full gradient would: the same lines.
-          const int a = std::abs(glm::dot(w, sst.u)) >= std::abs(glm::dot(w, sst.v)) ? 0 : 2;
-          locateSamples(sst, 3u << a, stats);
-          rest &= ~(3u << a);
-          if (sst.inside[a] || sst.inside[a + 1]) {
-            float I[4];  // the other pair's are 0 (not located yet)
-            illumination4(sst.p, sst.grad, sst.inside, light, I);
-            const float bound = std::abs(pairDerivative(sst, I, I0, a, a + 1)) * (1.0f - kPairMargin);
-            if ((v1 - std::max(vmax, bound)) * measureScale <= spec.epsilon) {
-              vmax = std::max(vmax, bound);
-              break;
-            }
-          }
-        }
-        locateSamples(sst, rest, stats);
-        bool sideOk = false;
-        const glm::vec3 g = illuminationGradient(sst, light, I0, sideOk);
-        if (!sideOk) continue;
-        vmax = std::max(vmax, glm::length(g));
-        if (stopEarly && (v1 - vmax) * measureScale <= spec.epsilon) break;
-      }
-      return vmax;
+    auto sides = [&](float d, bool stopEarly, const Stencil* near) {
+      return sideMax(c, x, w, v1, d, firstSign, stopEarly, near, light, measureScale, spec, stats);
     };
     // strength <= v1 (|grad I| >= 0 on the sides): a weak v1 rules the hit out before any
     // side is evaluated, and v1 is then the bound reported.
     const bool weak = !spec.exactStrength && v1 * measureScale <= spec.epsilon;
-    const float vmax = weak ? 0.0f : sideMax(gamma, !spec.exactStrength, &st);
+    const float vmax = weak ? 0.0f : sides(gamma, !spec.exactStrength, &st);
     if (vmax == -INFINITY) continue;
     const float strength = v1 - vmax;
     const float scaled = strength * scale * scale;
@@ -458,10 +468,522 @@ PelResult PelDetector::evaluate(const glm::vec3& x, uint32_t tet, const glm::vec
     result.valid = true;
     // Costs two more gradients, spent only where the line test passed.
     if (!result.line && measure > spec.epsilon)
-      result.line = !(spec.stencilFilter && gamma < st.delta && sideMax(st.delta, false, nullptr) > v1);
+      result.line = !(spec.stencilFilter && gamma < st.delta && sides(st.delta, false, nullptr) > v1);
   }
   if (result.line) ++stats.lines;
   return result;
 }
+
+bool PelDetector::vectorTestsAvailable() {
+#if PHOTIC_PEL_VECTORS
+  static const bool available = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+                                __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl");
+  return available;
+#else
+  return false;
+#endif
+}
+
+void PelDetector::evaluateAll(const PelQuery* q, size_t n, const glm::vec3& eye, const PelSpec& spec, PelStats& stats,
+                              PelHint* hint, PelResult* out, bool vectors) const {
+  // Fewer than 4 tests do not fill enough lanes to pay for a vector pass.
+  constexpr size_t kFewest = 4;
+  size_t i = 0;
+  if (vectors && vectorTestsAvailable() && spec.lights.empty() && !spec.exactStrength) {
+    while (n - i >= kFewest) {
+      const int m = int(std::min<size_t>(16, n - i));
+      for (uint32_t rest = evaluate16(q + i, m, eye, spec, stats, hint, out + i); rest; rest &= rest - 1) {
+        const size_t k = i + size_t(__builtin_ctz(rest));
+        out[k] = evaluate(q[k].x, q[k].tet, eye, q[k].pixelSize, spec, stats, nullptr);
+      }
+      i += size_t(m);
+    }
+  }
+  for (; i < n; ++i) out[i] = evaluate(q[i].x, q[i].tet, eye, q[i].pixelSize, spec, stats, hint);
+}
+
+#if PHOTIC_PEL_VECTORS
+#pragma GCC push_options
+#pragma GCC target("avx512f,avx512dq,avx512bw,avx512vl,avx2,bmi,bmi2,popcnt")
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"
+// GCC 12 warns of uninitialised values in AVX-512 intrinsics that start from
+// _mm512_undefined_ps() (GCC bug 105593), here also as certain ones.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
+namespace {
+// The scalar test's operations on 16 lanes: the same IEEE operations in the same order
+// (this file is built with -ffp-contract=off, so no FMA), so the same values lane by lane.
+namespace pel16 {
+using vf = __m512;
+using vi = __m512i;
+using vm = __mmask16;
+inline vf c(float f) { return _mm512_set1_ps(f); }
+inline vi ci(int i) { return _mm512_set1_epi32(i); }
+inline vf add(vf a, vf b) { return _mm512_add_ps(a, b); }
+inline vf sub(vf a, vf b) { return _mm512_sub_ps(a, b); }
+inline vf mul(vf a, vf b) { return _mm512_mul_ps(a, b); }
+inline vf div(vf a, vf b) { return _mm512_div_ps(a, b); }
+inline vf vsqrt(vf a) { return _mm512_sqrt_ps(a); }
+inline vf vabs(vf a) { return _mm512_abs_ps(a); }
+inline vf neg(vf a) { return _mm512_xor_ps(a, c(-0.0f)); }
+inline vf blend(vm m, vf a, vf b) { return _mm512_mask_blend_ps(m, a, b); }  // b where m
+inline vi blendi(vm m, vi a, vi b) { return _mm512_mask_blend_epi32(m, a, b); }
+// std::max(a, b): (a < b) ? b : a.
+inline vf smax(vf a, vf b) { return _mm512_max_ps(b, a); }
+template <int kPred>
+inline vm cmp(vf a, vf b) { return _mm512_cmp_ps_mask(a, b, kPred); }
+inline vm lt(vf a, vf b) { return cmp<_CMP_LT_OQ>(a, b); }
+inline vm le(vf a, vf b) { return cmp<_CMP_LE_OQ>(a, b); }
+inline vm gt(vf a, vf b) { return cmp<_CMP_GT_OQ>(a, b); }
+inline vm ge(vf a, vf b) { return cmp<_CMP_GE_OQ>(a, b); }
+inline vm eq(vf a, vf b) { return cmp<_CMP_EQ_OQ>(a, b); }
+inline vm ieq(vi a, vi b) { return _mm512_cmpeq_epi32_mask(a, b); }
+inline vf ld(const float* p) { return _mm512_load_ps(p); }
+inline vi ldi(const int32_t* p) { return _mm512_load_si512(p); }
+inline void storei(int32_t* p, vi v) { _mm512_store_si512(p, v); }
+inline int count(vm m) { return __builtin_popcount(unsigned(m)); }
+
+// glm's vec3 operations, lane by lane.
+struct V3 {
+  vf x, y, z;
+};
+inline V3 add(const V3& a, const V3& b) { return {add(a.x, b.x), add(a.y, b.y), add(a.z, b.z)}; }
+inline V3 sub(const V3& a, const V3& b) { return {sub(a.x, b.x), sub(a.y, b.y), sub(a.z, b.z)}; }
+inline V3 scale(vf s, const V3& a) { return {mul(s, a.x), mul(s, a.y), mul(s, a.z)}; }
+inline V3 divide(const V3& a, vf s) { return {div(a.x, s), div(a.y, s), div(a.z, s)}; }
+inline V3 neg(const V3& a) { return {neg(a.x), neg(a.y), neg(a.z)}; }
+inline V3 blend(vm m, const V3& a, const V3& b) { return {blend(m, a.x, b.x), blend(m, a.y, b.y), blend(m, a.z, b.z)}; }
+inline vf dot(const V3& a, const V3& b) { return add(add(mul(a.x, b.x), mul(a.y, b.y)), mul(a.z, b.z)); }
+inline vf length(const V3& a) { return vsqrt(dot(a, a)); }
+inline V3 cross(const V3& a, const V3& b) {
+  return {sub(mul(a.y, b.z), mul(b.y, a.z)), sub(mul(a.z, b.x), mul(b.z, a.x)), sub(mul(a.x, b.y), mul(b.x, a.y))};
+}
+inline V3 normalize(const V3& a) { return scale(div(c(1.0f), vsqrt(dot(a, a))), a); }  // a * inversesqrt(dot)
+// sum_k d[k] * e[k] in the order sum_k d[k].x e[k].x, as glm has it (du * u + dv * v).
+inline V3 combine(vf du, const V3& u, vf dv, const V3& v) { return add(scale(du, u), scale(dv, v)); }
+
+// Lane i's 4 words at base + off[i], transposed: out[k] holds word k of every lane (one
+// 16-byte load per lane rather than a gather: gathers are slow on the AMD cores here).
+inline void transposeRows(vf t0, vf t1, vf t2, vf t3, vf out[4]) {
+  const __m512d u0 = _mm512_castps_pd(_mm512_unpacklo_ps(t0, t1)), u1 = _mm512_castps_pd(_mm512_unpackhi_ps(t0, t1));
+  const __m512d u2 = _mm512_castps_pd(_mm512_unpacklo_ps(t2, t3)), u3 = _mm512_castps_pd(_mm512_unpackhi_ps(t2, t3));
+  out[0] = _mm512_castpd_ps(_mm512_unpacklo_pd(u0, u2));
+  out[1] = _mm512_castpd_ps(_mm512_unpackhi_pd(u0, u2));
+  out[2] = _mm512_castpd_ps(_mm512_unpacklo_pd(u1, u3));
+  out[3] = _mm512_castpd_ps(_mm512_unpackhi_pd(u1, u3));
+}
+inline void loadRows(const float* base, const int32_t off[16], vf out[4]) {
+  auto quad = [&](int i) {
+    vf r = _mm512_castps128_ps512(_mm_loadu_ps(base + off[i]));
+    r = _mm512_insertf32x4(r, _mm_loadu_ps(base + off[i + 4]), 1);
+    r = _mm512_insertf32x4(r, _mm_loadu_ps(base + off[i + 8]), 2);
+    return _mm512_insertf32x4(r, _mm_loadu_ps(base + off[i + 12]), 3);
+  };
+  transposeRows(quad(0), quad(1), quad(2), quad(3), out);
+}
+// 8 words per lane (a location step's record: vertex ids, neighbour codes).
+inline void loadRecords(const int32_t* base, const int32_t off[16], vi lo[4], vi hi[4]) {
+  auto rec = [&](int i) { return _mm256_loadu_ps(reinterpret_cast<const float*>(base + off[i])); };
+  vf l[4], h[4], lw[4], hw[4];
+  for (int i = 0; i < 4; ++i) {
+    const vf a = _mm512_insertf32x8(_mm512_castps256_ps512(rec(i)), rec(i + 4), 1);
+    const vf b = _mm512_insertf32x8(_mm512_castps256_ps512(rec(i + 8)), rec(i + 12), 1);
+    l[i] = _mm512_shuffle_f32x4(a, b, _MM_SHUFFLE(2, 0, 2, 0));
+    h[i] = _mm512_shuffle_f32x4(a, b, _MM_SHUFFLE(3, 1, 3, 1));
+  }
+  transposeRows(l[0], l[1], l[2], l[3], lw);
+  transposeRows(h[0], h[1], h[2], h[3], hw);
+  for (int k = 0; k < 4; ++k) {
+    lo[k] = _mm512_castps_si512(lw[k]);
+    hi[k] = _mm512_castps_si512(hw[k]);
+  }
+}
+
+// What a location step reads (PelDetector::Records), as the lanes address it.
+struct Rec {
+  const int32_t* cells;
+  const float* barycentric;
+  const float* vertices;
+  const float* insphere;
+  const float* vertexData;
+};
+
+// The lanes' located samples: tet (-1 = kBoundary where not found), blended gradient and
+// radius, and which lanes found one.
+struct Located {
+  vi tet;
+  V3 grad;
+  vf radius;
+  vm inside;
+};
+
+// PelDetector::step's walks for the lanes `active` towards p from start, 16 at a time: the
+// same steps and the same blends. Lanes that meet a zero-volume tet join odd (the scalar walk
+// passes through those) and stop.
+Located walk(const Rec& r, const V3& p, vi start, vm active, vm& odd, PelStats& stats) {
+  const vf zero = _mm512_setzero_ps();
+  Located out{ci(-1), {zero, zero, zero}, zero, 0};
+  if (!active) return out;
+  alignas(64) int32_t off[16];
+  vi t = start, foundTet = ci(-1), foundIds[4] = {ci(0), ci(0), ci(0), ci(0)};
+  vf lambda[4] = {zero, zero, zero, zero};
+  vm act = active, found = 0;
+  uint64_t steps = 0;
+  for (int it = 1; act; ++it) {
+    steps += uint64_t(count(act));
+    const vi tt = _mm512_maskz_mov_epi32(act, t);  // lanes not walking read tet 0
+    storei(off, _mm512_slli_epi32(tt, 3));
+    vi q[4], nb[4];
+    loadRecords(r.cells, off, q, nb);
+    storei(off, _mm512_slli_epi32(q[0], 2));
+    vf v0[4];
+    loadRows(r.vertices, off, v0);
+    // B's 9 floats (column-major): 0-3, 4-7 and 5-8.
+    const vi b9 = _mm512_mullo_epi32(tt, ci(9));
+    vf B03[4], B47[4], B58[4];
+    storei(off, b9);
+    loadRows(r.barycentric, off, B03);
+    storei(off, _mm512_add_epi32(b9, ci(4)));
+    loadRows(r.barycentric, off, B47);
+    storei(off, _mm512_add_epi32(b9, ci(5)));
+    loadRows(r.barycentric, off, B58);
+    const vf dx = sub(p.x, v0[0]), dy = sub(p.y, v0[1]), dz = sub(p.z, v0[2]);
+    const vf lx = add(add(mul(B03[0], dx), mul(B03[3], dy)), mul(B47[2], dz));
+    const vf ly = add(add(mul(B03[1], dx), mul(B47[0], dy)), mul(B47[3], dz));
+    const vf lz = add(add(mul(B03[2], dx), mul(B47[1], dy)), mul(B58[3], dz));
+    // A zero-volume tet (B = 0, so l = 0, and no insphere): the scalar walk's.
+    for (unsigned m = act & eq(lx, zero) & eq(ly, zero) & eq(lz, zero); m; m &= m - 1) {
+      const int i = __builtin_ctz(m);
+      if (!(r.insphere[off[i] / 9] > 0.0f)) {
+        odd = vm(odd | (1u << i));
+        act = vm(act & ~(1u << i));
+      }
+    }
+    const vf l0 = sub(sub(sub(c(1.0f), lx), ly), lz);
+    vi face = ci(0);
+    vf least = l0;
+    vm m = lt(lx, least);
+    face = blendi(m, face, ci(1));
+    least = blend(m, least, lx);
+    m = lt(ly, least);
+    face = blendi(m, face, ci(2));
+    least = blend(m, least, ly);
+    m = lt(lz, least);
+    face = blendi(m, face, ci(3));
+    least = blend(m, least, lz);
+    const vm here = act & ge(least, c(-1e-6f));
+    lambda[0] = blend(here, lambda[0], l0);
+    lambda[1] = blend(here, lambda[1], lx);
+    lambda[2] = blend(here, lambda[2], ly);
+    lambda[3] = blend(here, lambda[3], lz);
+    for (int k = 0; k < 4; ++k) foundIds[k] = blendi(here, foundIds[k], q[k]);
+    foundTet = blendi(here, foundTet, tt);
+    found = vm(found | here);
+    vi code = nb[0];
+    code = blendi(ieq(face, ci(1)), code, nb[1]);
+    code = blendi(ieq(face, ci(2)), code, nb[2]);
+    code = blendi(ieq(face, ci(3)), code, nb[3]);
+    const vm moved = vm(act & ~here & ~ieq(code, ci(-1)));
+    t = blendi(moved, t, _mm512_srli_epi32(code, 2));
+    act = it < kPelMaxLocateSteps ? moved : vm(0);
+  }
+  stats.locates += uint64_t(count(active));
+  stats.locateSteps += steps;
+  stats.outside += uint64_t(count(vm(active & ~found & ~odd)));
+  if (!found) return out;
+  // (gradient, radius) blended with the coordinates clamped at 0, as step() has it.
+  vf b[4] = {zero, zero, zero, zero};
+  for (int k = 0; k < 4; ++k) {
+    storei(off, _mm512_slli_epi32(_mm512_maskz_mov_epi32(found, foundIds[k]), 2));
+    vf d[4];
+    loadRows(r.vertexData, off, d);
+    const vf l = _mm512_max_ps(zero, lambda[k]);
+    for (int j = 0; j < 4; ++j) b[j] = add(b[j], mul(l, d[j]));
+  }
+  out.tet = foundTet;
+  out.grad = {b[0], b[1], b[2]};
+  out.radius = b[3];
+  out.inside = found;
+  return out;
+}
+
+// illumination(): I = |n . l| at p for the lanes m (and gradient, light direction nonzero), 0 elsewhere.
+inline vf illumination(const V3& p, const V3& g, const V3& light, vm m) {
+  const vf zero = _mm512_setzero_ps();
+  const vf gl = length(g);
+  const V3 dl = sub(light, p);
+  const vf ll = length(dl);
+  const vf value = div(vabs(dot(g, dl)), mul(gl, ll));
+  return _mm512_maskz_mov_ps(vm(m & gt(gl, zero) & gt(ll, zero)), value);
+}
+
+// pairDerivative(): central where both are inside, one-sided where one is, else 0.
+inline vf pairDerivative(vf Ip, vf Im, vm inP, vm inM, vf I0, vf delta) {
+  vf d = _mm512_setzero_ps();
+  d = blend(vm(inM & ~inP), d, div(sub(I0, Im), delta));
+  d = blend(vm(inP & ~inM), d, div(sub(Ip, I0), delta));
+  return blend(vm(inP & inM), d, div(sub(Ip, Im), mul(c(2.0f), delta)));
+}
+
+// placeStencil's basis: n = grad / |grad| (0, 0, 1 where that is 0); u from nearU projected
+// onto the tangent plane where it is long enough (usedNear), else tangentBasis(n).
+inline void stencilBasis(const V3& grad, const V3* nearU, V3& u, V3& v, vm& usedNear) {
+  const vf zero = _mm512_setzero_ps(), one = c(1.0f);
+  const vf gl = length(grad);
+  const V3 n = blend(gt(gl, zero), V3{zero, zero, one}, divide(grad, gl));
+  const vf ax = vabs(n.x), ay = vabs(n.y), az = vabs(n.z);
+  const vm isX = vm(le(ax, ay) & le(ax, az)), isY = vm(~isX & le(ay, az)), isZ = vm(~isX & ~isY);
+  const V3 axis{blend(isX, zero, one), blend(isY, zero, one), blend(isZ, zero, one)};
+  u = normalize(cross(n, axis));
+  usedNear = 0;
+  if (nearU) {
+    const V3 projected = sub(*nearU, scale(dot(*nearU, n), n));
+    usedNear = gt(dot(projected, projected), c(1e-12f));
+    u = blend(usedNear, u, normalize(projected));
+  }
+  v = cross(n, u);
+}
+}  // namespace pel16
+}  // namespace
+
+uint32_t PelDetector::evaluate16(const PelQuery* q, int n, const glm::vec3& eye, const PelSpec& spec,
+                                 PelStats& stats, PelHint* hint, PelResult* out) const {
+  using namespace pel16;
+  const vf zero = _mm512_setzero_ps();
+  const Rec r{reinterpret_cast<const int32_t*>(cells_), &mesh_.barycentric.data()[0][0][0],
+              reinterpret_cast<const float*>(vertices_), mesh_.insphere.data(),
+              reinterpret_cast<const float*>(vertexData_.data())};
+  alignas(64) float qx[16], qy[16], qz[16], qp[16];
+  alignas(64) int32_t qt[16];
+  for (int i = 0; i < 16; ++i) {
+    const PelQuery& e = q[i < n ? i : 0];
+    qx[i] = e.x.x;
+    qy[i] = e.x.y;
+    qz[i] = e.x.z;
+    qp[i] = e.pixelSize;
+    qt[i] = int32_t(e.tet);
+  }
+  const vm lanes = vm((1u << n) - 1u);
+  const V3 x{ld(qx), ld(qy), ld(qz)}, light{c(eye.x), c(eye.y), c(eye.z)};
+  const vf pixelSize = ld(qp);
+  vm odd = 0;
+  auto radiusAt = [&](const Located& s, vm m) {
+    if (spec.spacing == PelSpacing::Smooth) return s.radius;
+    return _mm512_mask_i32gather_ps(zero, m, s.tet, r.insphere, 4);
+  };
+
+  // The centre and its stencil (buildStencil), the hint's nearest stencil giving the starts.
+  const Located centre = walk(r, x, ldi(qt), lanes, odd, stats);
+  vm alive = vm(centre.inside & ~odd);
+  V3 u, v;
+  vm unusedNear;
+  stencilBasis(centre.grad, nullptr, u, v, unusedNear);
+  const vf radius = radiusAt(centre, alive);
+  odd = vm(odd | (alive & ~gt(radius, zero)));  // a zero-volume tet's spacing: evaluate()'s
+  alive = vm(alive & ~odd);
+  const vf delta = mul(c(spec.alpha), radius);
+  const V3 dirs[4] = {u, neg(u), v, neg(v)};
+  V3 p[4];
+  vi start[4];
+  for (int k = 0; k < 4; ++k) {
+    p[k] = add(x, scale(delta, dirs[k]));
+    start[k] = centre.tet;
+  }
+  if (hint && hint->used > 0) {
+    vi slot = ci(-1);
+    vf best = c(INFINITY);
+    for (int i = 0; i < hint->used; ++i) {
+      const V3 gap = sub(V3{c(hint->cx[i]), c(hint->cy[i]), c(hint->cz[i])}, x);
+      const vf d2 = dot(gap, gap);
+      const vm nearer = lt(d2, best);
+      slot = blendi(nearer, slot, ci(i));
+      best = blend(nearer, best, d2);
+    }
+    const vm hasSlot = _mm512_cmpge_epi32_mask(slot, ci(0));
+    static_assert(PelHint::kSlots == 16, "the hint's slots are permuted as one register");
+    for (int k = 0; k < 4; ++k) {
+      alignas(64) float hx[16] = {}, hy[16] = {}, hz[16] = {};
+      alignas(64) int32_t ht[16];
+      for (int i = 0; i < 16; ++i) {
+        const bool used = i < hint->used;
+        hx[i] = used ? hint->p[i][k].x : 0.0f;
+        hy[i] = used ? hint->p[i][k].y : 0.0f;
+        hz[i] = used ? hint->p[i][k].z : 0.0f;
+        ht[i] = used ? int32_t(hint->tet[i][k]) : -1;
+      }
+      const vi tet = _mm512_permutexvar_epi32(slot, ldi(ht));
+      const V3 gap = sub(V3{_mm512_permutexvar_ps(slot, ld(hx)), _mm512_permutexvar_ps(slot, ld(hy)),
+                            _mm512_permutexvar_ps(slot, ld(hz))},
+                         p[k]);
+      const vm take = vm(hasSlot & ~ieq(tet, ci(-1)) & lt(dot(gap, gap), mul(delta, delta)));
+      start[k] = blendi(take, start[k], tet);
+    }
+  }
+  Located sample[4];
+  for (int k = 0; k < 4; ++k) sample[k] = walk(r, p[k], start[k], alive, odd, stats);
+  alive = vm(alive & ~odd);
+
+  // grad I at the centre for the eye's light, w, and the curvature that picks the first side.
+  const vf I0 = pel16::illumination(x, centre.grad, light, lanes);
+  vf I[4];
+  for (int k = 0; k < 4; ++k) I[k] = pel16::illumination(p[k], sample[k].grad, light, sample[k].inside);
+  const vm in[4] = {sample[0].inside, sample[1].inside, sample[2].inside, sample[3].inside};
+  const vf du = pel16::pairDerivative(I[0], I[1], in[0], in[1], I0, delta);
+  const vf dv = pel16::pairDerivative(I[2], I[3], in[2], in[3], I0, delta);
+  const vf g2 = add(mul(du, du), mul(dv, dv));
+  const vf iuu = add(sub(I[0], mul(c(2.0f), I0)), I[1]), ivv = add(sub(I[2], mul(c(2.0f), I0)), I[3]);
+  const vm curved = vm(in[0] & in[1] & in[2] & in[3] & gt(g2, zero));
+  const vf curvature = _mm512_maskz_mov_ps(curved, div(add(mul(mul(du, du), iuu), mul(mul(dv, dv), ivv)), g2));
+  const V3 g1 = combine(du, u, dv, v);
+  const vf v1 = length(g1);
+  alive = vm(alive & gt(delta, zero) & (in[0] | in[1] | in[2] | in[3]) & gt(v1, zero));
+  const V3 w = divide(g1, v1);
+  const vf scaleFactor = div(c(kPelReferencePixel), pixelSize);
+  const vf measureScale = spec.test == PelTest::Paper ? c(1.0f) : mul(scaleFactor, scaleFactor);
+  const vf gamma = mul(c(spec.beta), pixelSize), epsilon = c(spec.epsilon);
+  const vf firstSign = blend(gt(curvature, zero), c(-1.0f), c(1.0f));
+  const vm weak = vm(alive & le(mul(v1, measureScale), epsilon));
+  vf vmax = blend(weak, c(-INFINITY), zero);
+
+  // sideMax(gamma, stopEarly, the centre's stencil): the sides in turn; a lane stops once a
+  // side rules its hit out.
+  vm stopped = 0;
+  for (int side = 0; side < 2; ++side) {
+    vm go = vm(alive & ~weak & ~stopped & ~odd);
+    if (!go) break;
+    const vf sign = side == 0 ? firstSign : neg(firstSign);
+    const V3 sp = add(x, scale(mul(sign, gamma), w));
+    const Located at = walk(r, sp, centre.tet, go, odd, stats);
+    go = vm(go & at.inside & ~odd);
+    V3 su, sv;
+    vm usedNear;
+    stencilBasis(at.grad, &u, su, sv, usedNear);
+    const vf sr = radiusAt(at, go);
+    const vf sdelta = mul(c(spec.alpha), sr);
+    odd = vm(odd | (go & ~gt(sdelta, zero)));  // evaluate() locates all four there
+    go = vm(go & ~odd);
+    if (!go) continue;
+    const V3 sdirs[4] = {su, neg(su), sv, neg(sv)};
+    V3 spk[4];
+    vi sstart[4];
+    for (int k = 0; k < 4; ++k) {
+      spk[k] = add(sp, scale(sdelta, sdirs[k]));
+      sstart[k] = blendi(vm(usedNear & in[k]), at.tet, sample[k].tet);
+    }
+    const vf I0s = pel16::illumination(sp, at.grad, light, lanes);
+    // The pair along the basis vector nearer to w first (a = 0: u, else v), its bound.
+    const vm alongU = ge(vabs(dot(w, su)), vabs(dot(w, sv)));
+    const V3 aPlus = blend(alongU, spk[2], spk[0]), aMinus = blend(alongU, spk[3], spk[1]);
+    const V3 bPlus = blend(alongU, spk[0], spk[2]), bMinus = blend(alongU, spk[1], spk[3]);
+    const Located ap = walk(r, aPlus, blendi(alongU, sstart[2], sstart[0]), go, odd, stats);
+    const Located am = walk(r, aMinus, blendi(alongU, sstart[3], sstart[1]), go, odd, stats);
+    go = vm(go & ~odd);
+    const vf Iap = pel16::illumination(aPlus, ap.grad, light, ap.inside), Iam = pel16::illumination(aMinus, am.grad, light, am.inside);
+    const vf bound = mul(vabs(pel16::pairDerivative(Iap, Iam, ap.inside, am.inside, I0s, sdelta)), c(1.0f - kPairMargin));
+    const vm ruled = vm(go & (ap.inside | am.inside) &
+                        le(mul(sub(v1, smax(vmax, bound)), measureScale), epsilon));
+    vmax = blend(ruled, vmax, smax(vmax, bound));
+    stopped = vm(stopped | ruled);
+    go = vm(go & ~ruled);
+    // The other pair, and the side's full gradient.
+    const Located bp = walk(r, bPlus, blendi(alongU, sstart[0], sstart[2]), go, odd, stats);
+    const Located bm = walk(r, bMinus, blendi(alongU, sstart[1], sstart[3]), go, odd, stats);
+    go = vm(go & ~odd);
+    const vf Ibp = pel16::illumination(bPlus, bp.grad, light, bp.inside), Ibm = pel16::illumination(bMinus, bm.grad, light, bm.inside);
+    const vm sin0 = vm((alongU & ap.inside) | (~alongU & bp.inside)), sin1 = vm((alongU & am.inside) | (~alongU & bm.inside));
+    const vm sin2 = vm((alongU & bp.inside) | (~alongU & ap.inside)), sin3 = vm((alongU & bm.inside) | (~alongU & am.inside));
+    const vf sI0 = blend(alongU, Ibp, Iap), sI1 = blend(alongU, Ibm, Iam);
+    const vf sI2 = blend(alongU, Iap, Ibp), sI3 = blend(alongU, Iam, Ibm);
+    const vf sdu = pel16::pairDerivative(sI0, sI1, sin0, sin1, I0s, sdelta);
+    const vf sdv = pel16::pairDerivative(sI2, sI3, sin2, sin3, I0s, sdelta);
+    const vm sideOk = vm(go & (sin0 | sin1 | sin2 | sin3));
+    vmax = blend(sideOk, vmax, smax(vmax, length(combine(sdu, su, sdv, sv))));
+    stopped = vm(stopped | (sideOk & le(mul(sub(v1, vmax), measureScale), epsilon)));
+  }
+
+  // The results; the stencil filter (sideMax(delta), no early stop) for the lanes that pass.
+  alive = vm(alive & ~odd);
+  const vm valid = vm(alive & ~eq(vmax, c(-INFINITY)));
+  const vf strength = sub(v1, vmax);
+  const vf scaled = mul(mul(strength, scaleFactor), scaleFactor);
+  const vf measure = spec.test == PelTest::Paper ? strength : scaled;
+  const unsigned pass = unsigned(valid & gt(measure, epsilon));
+  alignas(64) float str[16], scl[16], wx[16], wy[16], wz[16], vv1[16], dl[16], gm[16], fs[16], ms[16], gx[16],
+      gy[16], gz[16], rad[16];
+  alignas(64) int32_t ct[16];
+  _mm512_store_ps(str, strength);
+  _mm512_store_ps(scl, scaled);
+  if (pass) {
+    _mm512_store_ps(wx, w.x);
+    _mm512_store_ps(wy, w.y);
+    _mm512_store_ps(wz, w.z);
+    _mm512_store_ps(vv1, v1);
+    _mm512_store_ps(dl, delta);
+    _mm512_store_ps(gm, gamma);
+    _mm512_store_ps(fs, firstSign);
+    _mm512_store_ps(ms, measureScale);
+    _mm512_store_ps(gx, centre.grad.x);
+    _mm512_store_ps(gy, centre.grad.y);
+    _mm512_store_ps(gz, centre.grad.z);
+    _mm512_store_ps(rad, centre.radius);
+    storei(ct, centre.tet);
+  }
+  for (int i = 0; i < n; ++i) {
+    if (odd & (1u << i)) continue;
+    ++stats.evaluations;
+    PelResult& res = out[i];
+    res = PelResult{};
+    if (!(valid & (1u << i))) continue;
+    res.valid = true;
+    res.strength = str[i];
+    res.scaled = scl[i];
+    if (pass & (1u << i)) {
+      Sample cs;
+      cs.p = q[i].x;
+      cs.tet = uint32_t(ct[i]);
+      cs.grad = glm::vec3(gx[i], gy[i], gz[i]);
+      cs.radius = rad[i];
+      res.line = !(spec.stencilFilter && gm[i] < dl[i] &&
+                   sideMax(cs, q[i].x, glm::vec3(wx[i], wy[i], wz[i]), vv1[i], dl[i], fs[i], false, nullptr, eye,
+                           ms[i], spec, stats) > vv1[i]);
+      if (res.line) ++stats.lines;
+    }
+  }
+
+  // The hint: the stencils of the lanes whose centre was found, in lane order.
+  if (hint) {
+    alignas(64) float px[4][16], py[4][16], pz[4][16];
+    alignas(64) int32_t pt[4][16];
+    for (int k = 0; k < 4; ++k) {
+      _mm512_store_ps(px[k], p[k].x);
+      _mm512_store_ps(py[k], p[k].y);
+      _mm512_store_ps(pz[k], p[k].z);
+      storei(pt[k], sample[k].tet);
+    }
+    for (int i = 0; i < n; ++i) {
+      if (!(centre.inside & (1u << i)) || (odd & (1u << i))) continue;
+      const int s = hint->next;
+      hint->next = (s + 1) % PelHint::kSlots;
+      hint->used = std::max(hint->used, s + 1);
+      hint->cx[s] = qx[i];
+      hint->cy[s] = qy[i];
+      hint->cz[s] = qz[i];
+      for (int k = 0; k < 4; ++k) {
+        hint->p[s][k] = glm::vec3(px[k][i], py[k][i], pz[k][i]);
+        hint->tet[s][k] = uint32_t(pt[k][i]);
+      }
+    }
+  }
+  return unsigned(odd & lanes);
+}
+#pragma GCC diagnostic pop
+#pragma GCC pop_options
+#else
+uint32_t PelDetector::evaluate16(const PelQuery*, int, const glm::vec3&, const PelSpec&, PelStats&, PelHint*,
+                                 PelResult*) const {
+  return 0;  // never called: vectorTestsAvailable() is false
+}
+#endif
 
 }  // namespace photic

@@ -78,11 +78,20 @@ struct PelResult {
 // away, mostly, instead of the stencil spacing from the hit's tet). One per tile, filled in
 // the tile's fixed order of evaluations: the result never depends on the thread count.
 struct PelHint {
-  static constexpr int kSlots = 8;
+  // 16: a batch of vector tests (PelDetector::evaluateAll) reads the one before it, about a
+  // tile row of hits.
+  static constexpr int kSlots = 16;
   int used = 0, next = 0;
   float cx[kSlots] = {}, cy[kSlots] = {}, cz[kSlots] = {};  // the centres, coordinate by coordinate
   glm::vec3 p[kSlots][4];
   uint32_t tet[kSlots][4];
+};
+
+// One line test for PelDetector::evaluateAll: the hit x in tet, d_p at x.
+struct PelQuery {
+  glm::vec3 x{0.0f};
+  uint32_t tet = kBoundary;
+  float pixelSize = 0.0f;
 };
 
 class PelDetector {
@@ -104,6 +113,17 @@ class PelDetector {
   // hint (optional): the tile's last evaluations (PelHint), updated.
   PelResult evaluate(const glm::vec3& x, uint32_t tet, const glm::vec3& eye, float pixelSize, const PelSpec& spec,
                      PelStats& stats, PelHint* hint = nullptr) const;
+
+  // evaluate() on queries[0, n) in order, results in out[i]. Where the CPU has AVX-512 (and
+  // the spec one light and exactStrength off), up to 16 tests at a time in vector lanes, the
+  // same operations in the same order as evaluate(): the same results wherever the walks meet
+  // the same tets. The hint is what differs: the tests of one batch all start their stencils'
+  // walks from the hint as it was before the batch, and give it their stencils after it, in
+  // order. vectors false: one evaluate() after another (as the one-ray walk has them).
+  void evaluateAll(const PelQuery* queries, size_t n, const glm::vec3& eye, const PelSpec& spec, PelStats& stats,
+                   PelHint* hint, PelResult* out, bool vectors = true) const;
+  // Whether evaluateAll can run tests in vector lanes on this CPU.
+  static bool vectorTestsAvailable();
 
   // The tet containing p, walking the adjacency from `start` towards the most negative
   // barycentric coordinate; kBoundary when the walk leaves the mesh or runs out of steps.
@@ -145,6 +165,18 @@ class PelDetector {
   // are inside.
   static glm::vec3 illuminationGradient(const Stencil& st, const glm::vec3& light, float I0, bool& ok,
                                         float* curvature = nullptr);
+  // The larger |grad I| of the two side points x -+ d w (centre: the hit's located sample),
+  // firstSign's side first; -inf where neither is inside the mesh. With stopEarly, once one
+  // side rules the line out (v1 - v_side is an upper bound of the strength, against
+  // measureScale and spec.epsilon), the other is not evaluated. near: as placeStencil's.
+  float sideMax(const Sample& centre, const glm::vec3& x, const glm::vec3& w, float v1, float d, float firstSign,
+                bool stopEarly, const Stencil* near, const glm::vec3& light, float measureScale, const PelSpec& spec,
+                PelStats& stats) const;
+  // Up to 16 of evaluateAll's tests in vector lanes (AVX-512): results in out[i] for the lanes
+  // not returned; the returned lanes (a degenerate tet met, or a zero spacing) are left for
+  // evaluate(). The hint is read before and updated after, in lane order.
+  uint32_t evaluate16(const PelQuery* queries, int n, const glm::vec3& eye, const PelSpec& spec, PelStats& stats,
+                      PelHint* hint, PelResult* out) const;
 
   const TetMesh& mesh_;
   const glm::uvec4* cells_;

@@ -69,6 +69,8 @@ struct Renderer::PixelOut {
   int segments = 0;
   bool pelTested = false, line = false;  // the first line test along the ray
   PelHint* pelHint = nullptr;            // the tile's (see PelHint)
+  PelWait* pelWait = nullptr;            // where a test that ends the ray waits (null: none waits)
+  int waiting = -1;                      // the ray's test in pelWait, if one waits
   float farthestEntry = INFINITY;        // no entry face beyond this depth (EntryScene::Coverage)
   uint32_t firstFace = kBoundary;        // the face the ray enters by first (Coverage::entries), if known
   // The faces it enters by after leaving, nearest first (Coverage::later), when laterKept;
@@ -82,6 +84,26 @@ struct Renderer::PixelOut {
     firstFace = c.entry(x, y);
     later = c.laterFaces(x, y);
     laterKept = c.laterKept;
+  }
+};
+
+// The line tests of a packet tile that wait for its end, and its pixels whose colour waits on
+// them: a test waits where the isosurface ends its ray with or without the line, so that
+// all the ray's pixel needs is both colours.
+struct Renderer::PelWait {
+  std::vector<PelQuery> queries;
+  std::vector<int> iso;                          // each test's isosurface
+  std::vector<uint8_t> first;                    // the ray's first test: its result is the line layers'
+  std::vector<glm::vec4> withLine, without;      // the pixel's colour with the line and without
+  std::vector<std::pair<int, PixelOut>> pixels;  // (the tile's pixel, its out) that wait
+  std::vector<PelResult> results;
+  void clear() {
+    queries.clear();
+    iso.clear();
+    first.clear();
+    withLine.clear();
+    without.clear();
+    pixels.clear();
   }
 };
 
@@ -221,24 +243,43 @@ void Renderer::isoHit(const RenderSettings& s, const View& view, const IsoHit& h
   const float gl = glm::length(h.gradient);
   const glm::vec3 n = gl > 0 ? h.gradient / gl : -h.direction;
   const glm::vec3 hitPoint = h.origin + h.t * h.direction;
+  // The surface: in the lines style an occluder the colour of the paper.
+  const glm::vec4 surface = linesStyle ? glm::vec4(glm::vec3(s.background), 1.0f)
+                                       : glm::vec4(shade(s, iso, n, hitPoint, h.direction) * iso.opacity, iso.opacity);
   // Only where the hit can still show: a line behind 1/256 of transmittance changes no pixel.
   if (iso.pel.enabled && 1.0f - acc.a > 1.0f / 256.0f) {
-    const PelResult r = pel_.evaluate(hitPoint, h.tet, view.eye, view.pixelSizeAt(hitPoint), iso.pel, stats.pel, out.pelHint);
-    if (!out.pelTested) {
+    const glm::vec4 line(iso.pel.color * iso.pel.opacity, iso.pel.opacity);
+    const PelQuery query{hitPoint, h.tet, view.pixelSizeAt(hitPoint)};
+    glm::vec4 withLine = acc, without = acc;
+    composite(withLine, line);
+    composite(withLine, surface);
+    composite(without, surface);
+    if (out.pelWait && withLine.a >= s.earlyTermination && without.a >= s.earlyTermination) {
+      // The ray ends here either way: the test waits for the tile's end (PelWait), and the
+      // walk goes on with the colour without the line, which ends it.
+      PelWait& wait = *out.pelWait;
+      out.waiting = int(wait.queries.size());
+      wait.queries.push_back(query);
+      wait.iso.push_back(h.iso);
+      wait.first.push_back(!out.pelTested);
+      wait.withLine.push_back(withLine);
+      wait.without.push_back(without);
       out.pelTested = true;
-      out.line = r.line;
-      if (r.valid) {
-        out.lineStrength = r.strength;
-        out.lineScaled = r.scaled;
+      acc = without;
+    } else {
+      const PelResult r = pel_.evaluate(query.x, query.tet, view.eye, query.pixelSize, iso.pel, stats.pel, out.pelHint);
+      if (!out.pelTested) {
+        out.pelTested = true;
+        out.line = r.line;
+        if (r.valid) {
+          out.lineStrength = r.strength;
+          out.lineScaled = r.scaled;
+        }
       }
+      acc = r.line ? withLine : without;
     }
-    if (r.line) composite(acc, glm::vec4(iso.pel.color * iso.pel.opacity, iso.pel.opacity));
-  }
-  if (linesStyle) {
-    composite(acc, glm::vec4(glm::vec3(s.background), 1.0f));  // an occluder the colour of the paper
   } else {
-    const glm::vec3 rgb = shade(s, iso, n, hitPoint, h.direction);
-    composite(acc, glm::vec4(rgb * iso.opacity, iso.opacity));
+    composite(acc, surface);
   }
   if (out.iso < 0) {
     out.iso = h.iso;
@@ -1171,6 +1212,7 @@ RenderSettings makeRenderSettings(const SceneDesc& scene, const Normalization& n
   s.coverageCull = scene.render.coverageCull;
   s.rasterEntry = scene.render.rasterEntry;
   s.rasterReentry = scene.render.rasterReentry;
+  s.pelBatch = scene.render.pelBatch;
   return s;
 }
 

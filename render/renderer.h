@@ -77,6 +77,12 @@ struct RenderSettings {
   // (or the walked part) enters again by the first of its pixel's that lies beyond, without
   // asking Embree. Off: Embree finds every re-entry.
   bool rasterReentry = true;
+  // In the packet walk, a line test at an isosurface hit that ends its ray (the surface, with
+  // or without the line, reaches early termination) waits for the end of its tile, where the
+  // tile's tests run together, 16 at a time in vector lanes on a CPU with AVX-512
+  // (PelDetector::evaluateAll); the pixel is composited then. The same lines but where the
+  // hint's starts (PelHint) meet other tets. Off: each test where its ray meets the surface.
+  bool pelBatch = true;
   // The Frame's layers besides the colour: depth, normal and isoId of the first isosurface
   // hit, and the line layers. Off, they stay empty: for outputs that do not store them (all
   // but EXR), 20 of a frame's 36 bytes per pixel (29 of 45 with lines) that a first frame in
@@ -211,6 +217,8 @@ class Renderer {
 
  private:
   struct PixelOut;
+  // A packet tile's line tests that wait for its end (RenderSettings::pelBatch).
+  struct PelWait;
   // What the PEL test needs of the camera: the light at the eye and the pixel size at a point.
   struct View {
     glm::vec3 eye{0.0f}, forward{0.0f, 0.0f, -1.0f};

@@ -11,6 +11,7 @@
 #include <cstring>
 #include <functional>
 #include <memory>
+#include <random>
 
 #include "core/image_compare.h"
 #include "core/scene.h"
@@ -389,6 +390,81 @@ TEST(Pel, LocateEndsInATetThatHoldsThePoint) {
   EXPECT_GT(found, p.mesh.tetCount() / 5);
   EXPECT_GT(outside, 0u);  // points off a boundary vertex
   EXPECT_EQ(stats.outside, outside);
+}
+
+// Line tests at points all over a mesh, in runs along the tets as a tile's hits are, with
+// pixel sizes from 1/128 to 1/1024, and a few outside it.
+std::vector<PelQuery> testQueries(const TetMesh& mesh, size_t n) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  std::vector<PelQuery> q;
+  uint32_t t = 0;
+  while (q.size() < n) {
+    t = uint32_t((t + 1 + rng() % 3) % mesh.tetCount());
+    float l[4], sum = 0.0f;
+    for (float& x : l) sum += x = unit(rng) + 0.01f;
+    glm::vec3 x(0.0f);
+    for (int k = 0; k < 4; ++k) x += (l[k] / sum) * mesh.positions[mesh.tets[t][k]];
+    if (q.size() % 97 == 0) x += glm::vec3(2.0f, 0.0f, 0.0f);  // outside: no centre
+    q.push_back(PelQuery{x, t, std::exp2(-7.0f - 3.0f * unit(rng))});
+  }
+  return q;
+}
+
+TEST(Pel, VectorLanesGiveTheScalarTestsResults) {
+  // evaluateAll's tests in vector lanes (a CPU with AVX-512; elsewhere it is evaluate() one
+  // after another) against evaluate() one at a time, both without a hint: the same results
+  // bit for bit, and the same evaluations and lines, for each kind of test.
+  const std::string scene = gridScene("bumpy_sphere", 20, kBumpyCamera, "");
+  Prepared p(scene);
+  PreIntegrator pre(makeTransferFunction(TransferFunctionDesc{}, -1.0f, 1.0f), 16);
+  const Renderer renderer(p.mesh, p.gradients, p.mesh.fieldIndex(""), pre);
+  const PelDetector& pel = renderer.pelDetector();
+  const std::vector<PelQuery> q = testQueries(p.mesh, 3001);  // not a multiple of 16: a short last batch
+  const glm::vec3 eye(0.4f, -2.6f, 0.9f);
+  std::vector<PelSpec> specs(5);
+  for (PelSpec& s : specs) s.enabled = true;
+  specs[1].epsilon = 0.0f;  // many lines: the stencil filter for many lanes
+  specs[2].test = PelTest::Paper;
+  specs[2].epsilon = 0.0f;
+  specs[3].spacing = PelSpacing::Tet;
+  specs[3].epsilon = 0.01f;
+  specs[4].stencilFilter = false;
+  specs[4].alpha = 1.5f;
+  specs[4].beta = 6.0f;
+  for (size_t si = 0; si < specs.size(); ++si) {
+    PelStats one, all;
+    std::vector<PelResult> a(q.size()), b(q.size());
+    for (size_t i = 0; i < q.size(); ++i) a[i] = pel.evaluate(q[i].x, q[i].tet, eye, q[i].pixelSize, specs[si], one);
+    pel.evaluateAll(q.data(), q.size(), eye, specs[si], all, nullptr, b.data());
+    size_t valid = 0;
+    for (size_t i = 0; i < q.size(); ++i) {
+      ASSERT_EQ(a[i].valid, b[i].valid) << "spec " << si << ", test " << i;
+      ASSERT_EQ(a[i].line, b[i].line) << "spec " << si << ", test " << i;
+      ASSERT_EQ(std::memcmp(&a[i].strength, &b[i].strength, sizeof(float)), 0) << "spec " << si << ", test " << i;
+      ASSERT_EQ(std::memcmp(&a[i].scaled, &b[i].scaled, sizeof(float)), 0) << "spec " << si << ", test " << i;
+      valid += a[i].valid;
+    }
+    EXPECT_EQ(one.evaluations, all.evaluations) << si;
+    EXPECT_EQ(one.lines, all.lines) << si;
+    EXPECT_GT(valid, q.size() / 2) << si;
+    EXPECT_LT(valid, q.size()) << si;  // the points outside
+    if (si == 1 || si == 2) EXPECT_GT(one.lines, q.size() / 20) << si;
+  }
+  // With the hint the batches start their walks from the stencils of the batch before: nearly
+  // always the same tets, so nearly always the same results, and fewer cells per location
+  // than without it.
+  PelStats one, all, none;
+  PelHint h1, h2;
+  std::vector<PelResult> a(q.size()), b(q.size()), c(q.size());
+  for (size_t i = 0; i < q.size(); ++i) a[i] = pel.evaluate(q[i].x, q[i].tet, eye, q[i].pixelSize, specs[1], one, &h1);
+  pel.evaluateAll(q.data(), q.size(), eye, specs[1], all, &h2, b.data());
+  pel.evaluateAll(q.data(), q.size(), eye, specs[1], none, nullptr, c.data());
+  size_t differ = 0;
+  for (size_t i = 0; i < q.size(); ++i) differ += a[i].line != b[i].line || a[i].valid != b[i].valid;
+  EXPECT_LE(differ, q.size() / 100);
+  EXPECT_LT(double(all.locateSteps) / double(all.locates), double(none.locateSteps) / double(none.locates));
+  RecordProperty("vector_lanes", PelDetector::vectorTestsAvailable() ? "16" : "none");
 }
 
 }  // namespace
