@@ -133,8 +133,11 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
   // One hint for the line test (PelHint) for all lanes: the lanes' schedule is fixed per
   // tile, so the result stays independent of the thread count.
   PelHint hint;
-  // The tests that wait for the tile's end (RenderSettings::pelBatch), there 16 at a time.
-  PelWait wait;
+  // The tests that wait for the tile's end (RenderSettings::pelBatch), there 16 at a time;
+  // the thread's, so that its vectors keep their memory from tile to tile (a tile's own cost
+  // 3 % of torso_pel's frame in allocations).
+  thread_local PelWait wait;
+  wait.clear();
   PelWait* const waitFor = kIso && s.pelBatch ? &wait : nullptr;
   const int isoCount = kIso ? static_cast<int>(s.isosurfaces.size()) : 0;
   int pixel[N];
@@ -263,9 +266,8 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
     stats.behindEyeSteps += w.behindEye;
     stats.ambiguousExits += w.ambiguous;
     if (outs[i].waiting >= 0)
-      wait.pixels.emplace_back(pixel[i], outs[i]);
-    else
-      storePixel(pixel[i], outs[i]);
+      wait.pixel[size_t(outs[i].waiting)] = size_t(y0 + pixel[i] / tileW) * size_t(frame.width) + size_t(x0 + pixel[i] % tileW);
+    storePixel(pixel[i], outs[i]);
   };
 
   uint32_t live = 0;
@@ -516,7 +518,8 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
   stats.cellSteps += vectorSteps;
   stats.packetSteps += vectorSteps;
   // The tests that waited, in the order their rays met the surface (runs of one isosurface
-  // together), and their pixels: the colour with the line or without it.
+  // together), and their pixels: the colour with the line where it is one, and the line
+  // layers where the test was the ray's first (as writePixel has them).
   if (!wait.queries.empty()) {
     const size_t n = wait.queries.size();
     wait.results.resize(n);
@@ -525,18 +528,17 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
       pel_.evaluateAll(&wait.queries[a], b - a, view.eye, s.isosurfaces[size_t(wait.iso[a])].pel, stats.pel, &hint,
                        &wait.results[a]);
     }
-    for (auto& [p, out] : wait.pixels) {
-      const size_t k = size_t(out.waiting);
+    for (size_t k = 0; k < n; ++k) {
       const PelResult& r = wait.results[k];
-      if (wait.first[k]) {
-        out.line = r.line;
+      const size_t i = wait.pixel[k];
+      if (r.line) frame.color[i] = overBackground(wait.withLine[k], bg);
+      if (wait.first[k] && !frame.lineMask.empty()) {
+        frame.lineMask[i] = r.line ? 1 : 0;
         if (r.valid) {
-          out.lineStrength = r.strength;
-          out.lineScaled = r.scaled;
+          frame.lineStrength[i] = r.strength;
+          frame.lineScaled[i] = r.scaled;
         }
       }
-      out.acc = r.line ? wait.withLine[k] : wait.without[k];
-      storePixel(p, out);
     }
   }
 }

@@ -87,23 +87,22 @@ struct Renderer::PixelOut {
   }
 };
 
-// The line tests of a packet tile that wait for its end, and its pixels whose colour waits on
-// them: a test waits where the isosurface ends its ray with or without the line, so that
-// all the ray's pixel needs is both colours.
+// The line tests of a packet tile that wait for its end: a test waits where the isosurface
+// ends its ray with or without the line, so that its pixel is written without the line (and
+// with no line in the line layers) and needs only the colour with the line where it is one.
 struct Renderer::PelWait {
   std::vector<PelQuery> queries;
-  std::vector<int> iso;                          // each test's isosurface
-  std::vector<uint8_t> first;                    // the ray's first test: its result is the line layers'
-  std::vector<glm::vec4> withLine, without;      // the pixel's colour with the line and without
-  std::vector<std::pair<int, PixelOut>> pixels;  // (the tile's pixel, its out) that wait
+  std::vector<int> iso;             // each test's isosurface
+  std::vector<uint8_t> first;       // the ray's first test: its result is the line layers'
+  std::vector<glm::vec4> withLine;  // the pixel's colour with the line
+  std::vector<size_t> pixel;        // the frame's pixel
   std::vector<PelResult> results;
   void clear() {
     queries.clear();
     iso.clear();
     first.clear();
     withLine.clear();
-    without.clear();
-    pixels.clear();
+    pixel.clear();
   }
 };
 
@@ -263,7 +262,7 @@ void Renderer::isoHit(const RenderSettings& s, const View& view, const IsoHit& h
       wait.iso.push_back(h.iso);
       wait.first.push_back(!out.pelTested);
       wait.withLine.push_back(withLine);
-      wait.without.push_back(without);
+      wait.pixel.push_back(0);  // set when the ray's pixel is written
       out.pelTested = true;
       acc = without;
     } else {

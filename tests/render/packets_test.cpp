@@ -231,6 +231,19 @@ TEST(Packets, SameFrameWithIsosurfacesAndLines) {
   expectSameWithCull(*fx.renderer, test::lookAt({1.4, -2.1, 1.6}, 96, 80, 40.0), lines, "lines");
   lines.style = RenderStyle::Lines;
   expectSameFrame(*fx.renderer, test::lookAt({1.4, -2.1, 1.6}, 96, 80, 40.0), lines, "lines style");
+  // An opaque surface: in the packet walk its tests wait for the tile's end and run there in
+  // vector lanes (RenderSettings::pelBatch), in the lines style and shaded alike.
+  // A low threshold, so that the frame has lines to get right.
+  lines.isosurfaces[0].opacity = 1.0f;
+  lines.isosurfaces[0].pel.epsilon = 0.002f;
+  const Camera near = test::lookAt({1.4, -2.1, 1.6}, 160, 128, 30.0);
+  expectSameBits(*fx.renderer, near, lines, &RenderSettings::pelBatch, "lines style, tests at the tile's end");
+  lines.style = RenderStyle::Shaded;
+  expectSameFrame(*fx.renderer, near, lines, "lines, opaque surface");
+  const auto [each, batched] =
+      expectSameBits(*fx.renderer, near, lines, &RenderSettings::pelBatch, "lines, opaque surface, tests at the tile's end");
+  EXPECT_GT(batched.pel.lines, 100u);
+  EXPECT_GT(batched.pel.evaluations, 2000u);
 }
 
 // The mesh small in a large image: most tiles no ray of which can enter are not traced at all
