@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/error.h"
+
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #define PHOTIC_PEL_SSE 1
@@ -490,13 +492,32 @@ void PelDetector::evaluateAll(const PelQuery* q, size_t n, const glm::vec3& eye,
   constexpr size_t kFewest = 4;
   size_t i = 0;
   if (vectors && vectorTestsAvailable() && spec.lights.empty() && !spec.exactStrength) {
+    // The tests that pass wait for their stencil filter, which then runs 16 at a time too
+    // (they are about 5 % of the tests: too few per batch of 16 to fill lanes).
+    std::vector<FilterCase> filter;
     while (n - i >= kFewest) {
       const int m = int(std::min<size_t>(16, n - i));
-      for (uint32_t rest = evaluate16(q + i, m, eye, spec, stats, hint, out + i); rest; rest &= rest - 1) {
+      for (uint32_t rest = evaluate16(q + i, m, eye, spec, stats, hint, out + i, i, filter); rest; rest &= rest - 1) {
         const size_t k = i + size_t(__builtin_ctz(rest));
         out[k] = evaluate(q[k].x, q[k].tet, eye, q[k].pixelSize, spec, stats, nullptr);
       }
       i += size_t(m);
+    }
+    for (size_t f = 0; f < filter.size(); f += 16) {
+      const int m = int(std::min<size_t>(16, filter.size() - f));
+      bool rejected[16] = {};
+      const uint32_t rest = filter16(&filter[f], m, eye, spec, stats, rejected);
+      for (int k = 0; k < m; ++k) {
+        const FilterCase& fc = filter[f + size_t(k)];
+        if (rest & (1u << k)) {
+          Sample centre;
+          centre.tet = fc.tet;
+          rejected[k] = sideMax(centre, fc.x, fc.w, fc.v1, fc.d, fc.firstSign, false, nullptr, eye, fc.measureScale,
+                                spec, stats) > fc.v1;
+        }
+        out[fc.test].line = !rejected[k];
+        stats.lines += uint64_t(!rejected[k]);
+      }
     }
   }
   for (; i < n; ++i) out[i] = evaluate(q[i].x, q[i].tet, eye, q[i].pixelSize, spec, stats, hint);
@@ -708,6 +729,12 @@ Located walk(const Rec& r, const V3& p, vi start, vm active, vm& odd, PelStats& 
   return out;
 }
 
+// The spacing's radius at located samples (PelSpacing): the blend, or the tet's insphere.
+inline vf radiusAt(const Rec& r, const PelSpec& spec, const Located& s, vm m) {
+  if (spec.spacing == PelSpacing::Smooth) return s.radius;
+  return _mm512_mask_i32gather_ps(_mm512_setzero_ps(), m, s.tet, r.insphere, 4);
+}
+
 // illumination(): I = |n . l| at p for the lanes m (and gradient, light direction nonzero), 0 elsewhere.
 inline vf illumination(const V3& p, const V3& g, const V3& light, vm m) {
   const vf zero = _mm512_setzero_ps();
@@ -748,7 +775,8 @@ inline void stencilBasis(const V3& grad, const V3* nearU, V3& u, V3& v, vm& used
 }  // namespace
 
 uint32_t PelDetector::evaluate16(const PelQuery* q, int n, const glm::vec3& eye, const PelSpec& spec,
-                                 PelStats& stats, PelHint* hint, PelResult* out) const {
+                                 PelStats& stats, PelHint* hint, PelResult* out, size_t base,
+                                 std::vector<FilterCase>& filter) const {
   using namespace pel16;
   const vf zero = _mm512_setzero_ps();
   const Rec r{reinterpret_cast<const int32_t*>(cells_), &mesh_.barycentric.data()[0][0][0],
@@ -768,10 +796,6 @@ uint32_t PelDetector::evaluate16(const PelQuery* q, int n, const glm::vec3& eye,
   const V3 x{ld(qx), ld(qy), ld(qz)}, light{c(eye.x), c(eye.y), c(eye.z)};
   const vf pixelSize = ld(qp);
   vm odd = 0;
-  auto radiusAt = [&](const Located& s, vm m) {
-    if (spec.spacing == PelSpacing::Smooth) return s.radius;
-    return _mm512_mask_i32gather_ps(zero, m, s.tet, r.insphere, 4);
-  };
 
   // The centre and its stencil (buildStencil), the hint's nearest stencil giving the starts.
   const Located centre = walk(r, x, ldi(qt), lanes, odd, stats);
@@ -779,7 +803,7 @@ uint32_t PelDetector::evaluate16(const PelQuery* q, int n, const glm::vec3& eye,
   V3 u, v;
   vm unusedNear;
   stencilBasis(centre.grad, nullptr, u, v, unusedNear);
-  const vf radius = radiusAt(centre, alive);
+  const vf radius = radiusAt(r, spec, centre, alive);
   odd = vm(odd | (alive & ~gt(radius, zero)));  // a zero-volume tet's spacing: evaluate()'s
   alive = vm(alive & ~odd);
   const vf delta = mul(c(spec.alpha), radius);
@@ -859,7 +883,7 @@ uint32_t PelDetector::evaluate16(const PelQuery* q, int n, const glm::vec3& eye,
     V3 su, sv;
     vm usedNear;
     stencilBasis(at.grad, &u, su, sv, usedNear);
-    const vf sr = radiusAt(at, go);
+    const vf sr = radiusAt(r, spec, at, go);
     const vf sdelta = mul(c(spec.alpha), sr);
     odd = vm(odd | (go & ~gt(sdelta, zero)));  // evaluate() locates all four there
     go = vm(go & ~odd);
@@ -909,8 +933,7 @@ uint32_t PelDetector::evaluate16(const PelQuery* q, int n, const glm::vec3& eye,
   const vf scaled = mul(mul(strength, scaleFactor), scaleFactor);
   const vf measure = spec.test == PelTest::Paper ? strength : scaled;
   const unsigned pass = unsigned(valid & gt(measure, epsilon));
-  alignas(64) float str[16], scl[16], wx[16], wy[16], wz[16], vv1[16], dl[16], gm[16], fs[16], ms[16], gx[16],
-      gy[16], gz[16], rad[16];
+  alignas(64) float str[16], scl[16], wx[16], wy[16], wz[16], vv1[16], dl[16], gm[16], fs[16], ms[16];
   alignas(64) int32_t ct[16];
   _mm512_store_ps(str, strength);
   _mm512_store_ps(scl, scaled);
@@ -923,10 +946,6 @@ uint32_t PelDetector::evaluate16(const PelQuery* q, int n, const glm::vec3& eye,
     _mm512_store_ps(gm, gamma);
     _mm512_store_ps(fs, firstSign);
     _mm512_store_ps(ms, measureScale);
-    _mm512_store_ps(gx, centre.grad.x);
-    _mm512_store_ps(gy, centre.grad.y);
-    _mm512_store_ps(gz, centre.grad.z);
-    _mm512_store_ps(rad, centre.radius);
     storei(ct, centre.tet);
   }
   for (int i = 0; i < n; ++i) {
@@ -939,15 +958,12 @@ uint32_t PelDetector::evaluate16(const PelQuery* q, int n, const glm::vec3& eye,
     res.strength = str[i];
     res.scaled = scl[i];
     if (pass & (1u << i)) {
-      Sample cs;
-      cs.p = q[i].x;
-      cs.tet = uint32_t(ct[i]);
-      cs.grad = glm::vec3(gx[i], gy[i], gz[i]);
-      cs.radius = rad[i];
-      res.line = !(spec.stencilFilter && gm[i] < dl[i] &&
-                   sideMax(cs, q[i].x, glm::vec3(wx[i], wy[i], wz[i]), vv1[i], dl[i], fs[i], false, nullptr, eye,
-                           ms[i], spec, stats) > vv1[i]);
-      if (res.line) ++stats.lines;
+      res.line = true;
+      if (spec.stencilFilter && gm[i] < dl[i])
+        filter.push_back(FilterCase{q[i].x, glm::vec3(wx[i], wy[i], wz[i]), uint32_t(ct[i]), vv1[i], dl[i], fs[i],
+                                    ms[i], base + size_t(i)});
+      else
+        ++stats.lines;
     }
   }
 
@@ -977,12 +993,69 @@ uint32_t PelDetector::evaluate16(const PelQuery* q, int n, const glm::vec3& eye,
   }
   return unsigned(odd & lanes);
 }
+
+uint32_t PelDetector::filter16(const FilterCase* fc, int n, const glm::vec3& eye, const PelSpec& spec,
+                               PelStats& stats, bool* rejected) const {
+  using namespace pel16;
+  const vf zero = _mm512_setzero_ps();
+  const Rec r{reinterpret_cast<const int32_t*>(cells_), &mesh_.barycentric.data()[0][0][0],
+              reinterpret_cast<const float*>(vertices_), mesh_.insphere.data(),
+              reinterpret_cast<const float*>(vertexData_.data())};
+  alignas(64) float f[9][16];
+  alignas(64) int32_t ct[16];
+  for (int i = 0; i < 16; ++i) {
+    const FilterCase& e = fc[i < n ? i : 0];
+    const float v[9] = {e.x.x, e.x.y, e.x.z, e.w.x, e.w.y, e.w.z, e.v1, e.d, e.firstSign};
+    for (int k = 0; k < 9; ++k) f[k][i] = v[k];
+    ct[i] = int32_t(e.tet);
+  }
+  const vm lanes = vm((1u << n) - 1u);
+  const V3 x{ld(f[0]), ld(f[1]), ld(f[2])}, w{ld(f[3]), ld(f[4]), ld(f[5])}, light{c(eye.x), c(eye.y), c(eye.z)};
+  const vf v1 = ld(f[6]), d = ld(f[7]), firstSign = ld(f[8]);
+  vm odd = 0;
+  vf vmax = c(-INFINITY);
+  // sideMax(d, no early stop, no near stencil): both sides, each with its own tangent basis.
+  for (int side = 0; side < 2; ++side) {
+    const vf sign = side == 0 ? firstSign : neg(firstSign);
+    const V3 sp = add(x, scale(mul(sign, d), w));
+    const Located at = walk(r, sp, ldi(ct), vm(lanes & ~odd), odd, stats);
+    vm go = vm(lanes & at.inside & ~odd);
+    V3 su, sv;
+    vm unusedNear;
+    stencilBasis(at.grad, nullptr, su, sv, unusedNear);
+    const vf sr = radiusAt(r, spec, at, go);
+    odd = vm(odd | (go & ~gt(sr, zero)));  // a zero-volume tet's spacing: placeStencil's
+    go = vm(go & ~odd);
+    const vf sdelta = mul(c(spec.alpha), sr);
+    const V3 sdirs[4] = {su, neg(su), sv, neg(sv)};
+    V3 spk[4];
+    Located s[4];
+    for (int k = 0; k < 4; ++k) {
+      spk[k] = add(sp, scale(sdelta, sdirs[k]));
+      s[k] = walk(r, spk[k], at.tet, go, odd, stats);
+    }
+    go = vm(go & ~odd);
+    const vf I0s = pel16::illumination(sp, at.grad, light, lanes);
+    vf I[4];
+    for (int k = 0; k < 4; ++k) I[k] = pel16::illumination(spk[k], s[k].grad, light, s[k].inside);
+    const vf du = pel16::pairDerivative(I[0], I[1], s[0].inside, s[1].inside, I0s, sdelta);
+    const vf dv = pel16::pairDerivative(I[2], I[3], s[2].inside, s[3].inside, I0s, sdelta);
+    const vm sideOk = vm(go & gt(sdelta, zero) & (s[0].inside | s[1].inside | s[2].inside | s[3].inside));
+    vmax = blend(sideOk, vmax, smax(vmax, length(combine(du, su, dv, sv))));
+  }
+  const unsigned over = unsigned(gt(vmax, v1));
+  for (int i = 0; i < n; ++i) rejected[i] = (over >> i) & 1u;
+  return unsigned(odd & lanes);
+}
 #pragma GCC diagnostic pop
 #pragma GCC pop_options
 #else
 uint32_t PelDetector::evaluate16(const PelQuery*, int, const glm::vec3&, const PelSpec&, PelStats&, PelHint*,
-                                 PelResult*) const {
-  return 0;  // never called: vectorTestsAvailable() is false
+                                 PelResult*, size_t, std::vector<FilterCase>&) const {
+  throw Error("the line test's vector lanes are not built for this platform");
+}
+uint32_t PelDetector::filter16(const FilterCase*, int, const glm::vec3&, const PelSpec&, PelStats&, bool*) const {
+  throw Error("the line test's vector lanes are not built for this platform");
 }
 #endif
 

@@ -172,11 +172,24 @@ class PelDetector {
   float sideMax(const Sample& centre, const glm::vec3& x, const glm::vec3& w, float v1, float d, float firstSign,
                 bool stopEarly, const Stencil* near, const glm::vec3& light, float measureScale, const PelSpec& spec,
                 PelStats& stats) const;
+  // A hit that passed the line test and waits for the stencil filter (spec.stencilFilter,
+  // gamma < delta): its two sides at d = delta, neither above v1 for a line.
+  struct FilterCase {
+    glm::vec3 x, w;
+    uint32_t tet;  // the centre's
+    float v1, d, firstSign, measureScale;
+    size_t test;   // its index in evaluateAll's queries
+  };
   // Up to 16 of evaluateAll's tests in vector lanes (AVX-512): results in out[i] for the lanes
   // not returned; the returned lanes (a degenerate tet met, or a zero spacing) are left for
-  // evaluate(). The hint is read before and updated after, in lane order.
+  // evaluate(). The hint is read before and updated after, in lane order. The tests that pass
+  // and need the stencil filter get line = true and join filter (base: queries' index of 0).
   uint32_t evaluate16(const PelQuery* queries, int n, const glm::vec3& eye, const PelSpec& spec, PelStats& stats,
-                      PelHint* hint, PelResult* out) const;
+                      PelHint* hint, PelResult* out, size_t base, std::vector<FilterCase>& filter) const;
+  // The stencil filter of up to 16 cases in vector lanes: rejected[i] where a side's |grad I|
+  // exceeds v1. The returned lanes (a degenerate tet met) are left for sideMax().
+  uint32_t filter16(const FilterCase* cases, int n, const glm::vec3& eye, const PelSpec& spec, PelStats& stats,
+                    bool* rejected) const;
 
   const TetMesh& mesh_;
   const glm::uvec4* cells_;

@@ -449,7 +449,9 @@ TEST(Pel, VectorLanesGiveTheScalarTestsResults) {
     EXPECT_EQ(one.lines, all.lines) << si;
     EXPECT_GT(valid, q.size() / 2) << si;
     EXPECT_LT(valid, q.size()) << si;  // the points outside
-    if (si == 1 || si == 2) EXPECT_GT(one.lines, q.size() / 20) << si;
+    if (si == 1 || si == 2) {
+      EXPECT_GT(one.lines, q.size() / 20) << si;
+    }
   }
   // With the hint the batches start their walks from the stencils of the batch before: nearly
   // always the same tets, so nearly always the same results, and fewer cells per location
