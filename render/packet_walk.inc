@@ -68,7 +68,7 @@ struct PieceLanes {
   }
   // The same from the table field by field (rows[k][j]: field k of piece j, up to
   // kPermutePieces pieces), each field by one permute of its row.
-  static PieceLanes permute(const float (*rows)[kPermutePieces], vi j, vm m) {
+  static PieceLanes permute(const float (*rows)[kPieceRowLength], vi j, vm m) {
     PieceLanes p;
     for (int k = 0; k < kPieceFields; ++k) p.f[k] = pickPieces(rows[k], j, m);
     return p;
@@ -119,8 +119,9 @@ struct PieceLanes {
 
 template <bool kVolume, bool kIso>
 void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, const View& view,
-                               const WalkRegion* region, const EntryScene::Coverage& coverage, int x0, int y0, int x1,
-                               int y1, Frame& frame, RenderStats& stats) const {
+                               const WalkRegion* region, const EntryScene::Coverage& coverage,
+                               const PacketPieces& packetPieces, int x0, int y0, int x1, int y1, Frame& frame,
+                               RenderStats& stats) const {
   using namespace PHOTIC_PK;
   constexpr int N = kW;
   constexpr uint32_t kBias = 0x80000000u;
@@ -143,25 +144,13 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
   int pixel[N];
   int next = 0;
   int firstCap = -1;  // the tile's first pixel (in pixel order) stopped by the step cap
-  // The TF's pieces, one row of fields (PieceField) each, for the lanes' loads.
-  const size_t pieces = size_t(pre_.pieceCount());
-  std::vector<PieceRow> pieceTable(pieces);
-  for (size_t i = 0; i < pieces; ++i) {
-    const PreIntegrator::Piece& p = pre_.piece(int(i));
-    const float clearBits = p.transparent ? -std::numeric_limits<float>::quiet_NaN() : 0.0f;  // sign set: a mask
-    const float fields[kPieceFields] = {p.lo,    p.hi,    p.base,  p.inv,   p.tau0,  p.dtau,   p.c0.x,
-                                        p.c0.y,  p.c0.z,  p.dc.x,  p.dc.y,  p.dc.z,  clearBits};
-    for (int k = 0; k < kPieceFields; ++k) pieceTable[i].f[k] = fields[k];
-  }
+  // The TF's pieces (PacketPieces): a row per piece, and field by field for the permutes.
+  const PieceRow* const pieceTable = packetPieces.table.data();
+  const size_t pieces = packetPieces.table.size();
   const vi pieceCount = ci(int(pieces));
-  // Where the TF has at most kPermutePieces pieces, the same table field by field, so that
-  // the lanes crossing into a new piece load it by permutes (PieceLanes::permute: 4-8 %
-  // faster frames at 16 lanes than one lane at a time, docs/performance.md item 27).
-  alignas(64) float pieceRows[kPieceFields][kPermutePieces] = {};
+  const float (*const pieceRows)[kPieceRowLength] = packetPieces.rows;
+  static_assert(kPermutePieces <= kPieceRowLength, "the rows hold every piece the permutes take");
   const bool permute = pieces <= size_t(kPermutePieces);
-  if (permute)
-    for (size_t i = 0; i < pieces; ++i)
-      for (int k = 0; k < kPieceFields; ++k) pieceRows[k][i] = pieceTable[i].f[k];
 
   auto storePixel = [&](int p, const PixelOut& out) {
     const int x = x0 + p % tileW, y = y0 + p / tileW;
@@ -180,7 +169,7 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
   auto putPiece = [&](int i, int& piece, float sIn) {
     if (piece < 0) piece = pre_.pieceOf(sIn);
     L.piece[i] = piece;
-    for (int k = 0; k < kPieceFields; ++k) L.p.f[k][i] = pieceTable[size_t(piece)].f[k];
+    for (int k = 0; k < kPieceFields; ++k) L.p.f[k][i] = pieceTable[piece].f[k];
   };
   // Lane i from walks[i], its piece looked up when not known.
   auto toLane = [&](int i) {
@@ -409,7 +398,7 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
         const vm up = cmp<_CMP_GE_OQ>(sOut, P.f[kHi]);
         j = iadd(j, blendi(up, ci(-1), ci(1)));
         const vm validJ = land(crossing, landnot(igt(pieceCount, j), igt(ci(0), j)));
-        Q = permute ? PieceLanes::permute(pieceRows, j, validJ) : PieceLanes::gather(pieceTable.data(), j, validJ);
+        Q = permute ? PieceLanes::permute(pieceRows, j, validJ) : PieceLanes::gather(pieceTable, j, validJ);
         const vm qIn = land(cmp<_CMP_GE_OQ>(sOut, Q.f[kLo]), cmp<_CMP_LT_OQ>(sOut, Q.f[kHi]));
         const vf split = blend(up, P.f[kLo], P.f[kHi]);
         const vf d0 = mul(len, div(sub(split, sIn), sub(sOut, sIn))), d1 = sub(len, d0);

@@ -577,7 +577,37 @@ enum PieceField { kLo, kHi, kBase, kInv, kTau0, kDtau, kC0, kDc = kC0 + 3, kClea
 struct alignas(64) PieceRow {
   float f[kPieceFields];
 };
+// The pieces a TF can have for the permutes (PieceLanes::permute) at any width.
+constexpr int kPieceRowLength = 32;
 }  // namespace
+
+// The TF's pieces, one row of fields (PieceField) each, for the lanes' loads, and where it
+// has at most kPermutePieces pieces (per width), the same field by field, so that the lanes
+// crossing into a new piece load it by permutes (PieceLanes::permute: 4-8 % faster frames at
+// 16 lanes than one lane at a time, docs/performance.md item 27). Once per frame: per tile
+// they cost 1-2 % of a frame (docs/performance.md item 33).
+struct Renderer::PacketPieces {
+  std::vector<PieceRow> table;
+  alignas(64) float rows[kPieceFields][kPieceRowLength] = {};
+};
+
+std::shared_ptr<const Renderer::PacketPieces> Renderer::packetPieces() const {
+  const PreIntegrator& pre = pre_;
+  auto out = std::make_shared<PacketPieces>();
+  const size_t pieces = size_t(pre.pieceCount());
+  out->table.resize(pieces);
+  for (size_t i = 0; i < pieces; ++i) {
+    const PreIntegrator::Piece& p = pre.piece(int(i));
+    const float clearBits = p.transparent ? -std::numeric_limits<float>::quiet_NaN() : 0.0f;  // sign set: a mask
+    const float fields[kPieceFields] = {p.lo,    p.hi,    p.base,  p.inv,   p.tau0,  p.dtau,   p.c0.x,
+                                        p.c0.y,  p.c0.z,  p.dc.x,  p.dc.y,  p.dc.z,  clearBits};
+    for (int k = 0; k < kPieceFields; ++k) {
+      out->table[i].f[k] = fields[k];
+      if (i < size_t(kPieceRowLength)) out->rows[k][i] = fields[k];
+    }
+  }
+  return out;
+}
 
 // The packet walk is render/packet_walk.inc, compiled twice below: for AVX2 (8 lanes) and
 // for AVX-512 (16 lanes). Each part is compiled for its instruction set (lambdas too) and
@@ -804,14 +834,18 @@ inline vf pickPieces(const float* row, vi j, vm m) { return _mm512_maskz_permute
 #else
 template <bool kVolume, bool kIso>
 void Renderer::tracePackets8(const Camera&, const RenderSettings&, const View&, const WalkRegion*,
-                             const EntryScene::Coverage&, int, int, int, int, Frame&, RenderStats&) const {
+                             const EntryScene::Coverage&, const PacketPieces&, int, int, int, int, Frame&,
+                             RenderStats&) const {
   throw Error("the packet walk is not built for this platform");
 }
 template <bool kVolume, bool kIso>
 void Renderer::tracePackets16(const Camera&, const RenderSettings&, const View&, const WalkRegion*,
-                              const EntryScene::Coverage&, int, int, int, int, Frame&, RenderStats&) const {
+                              const EntryScene::Coverage&, const PacketPieces&, int, int, int, int, Frame&,
+                              RenderStats&) const {
   throw Error("the packet walk is not built for this platform");
 }
+struct Renderer::PacketPieces {};
+std::shared_ptr<const Renderer::PacketPieces> Renderer::packetPieces() const { return nullptr; }
 #endif
 
 void Renderer::dispatch(const Ray& ray, float tStart, const RenderSettings& s, const View& view,
@@ -917,6 +951,7 @@ Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStat
   std::atomic<int> tilesDone{0};
   std::atomic_flag reporting = ATOMIC_FLAG_INIT;
   const int packets = packetWidth(s);
+  const std::shared_ptr<const PacketPieces> pieces = packets ? packetPieces() : nullptr;
   tbb::parallel_for(tbb::blocked_range<int>(0, totalTiles, 1), [&](const tbb::blocked_range<int>& r) {
     for (int ti = r.begin(); ti != r.end(); ++ti) {
       RenderStats& st = tileStats[size_t(ti)];
@@ -930,9 +965,9 @@ Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStat
         auto walk = [&](auto volume, auto iso) {
           constexpr bool kVolume = decltype(volume)::value, kIso = decltype(iso)::value;
           if (packets == 16)
-            tracePackets16<kVolume, kIso>(camera, s, view, region.get(), coverage, x0, y0, x1, y1, frame, st);
+            tracePackets16<kVolume, kIso>(camera, s, view, region.get(), coverage, *pieces, x0, y0, x1, y1, frame, st);
           else
-            tracePackets8<kVolume, kIso>(camera, s, view, region.get(), coverage, x0, y0, x1, y1, frame, st);
+            tracePackets8<kVolume, kIso>(camera, s, view, region.get(), coverage, *pieces, x0, y0, x1, y1, frame, st);
         };
         if (!s.drawsVolume())
           walk(std::false_type{}, std::true_type{});

@@ -260,16 +260,20 @@ class Renderer {
   template <bool kVolume, bool kIso, bool kLog, bool kChords>
   bool walkStep(Walk& w, const RenderSettings& s, const View& view, const WalkRegion* region, const EntryScene& entry,
                 PixelOut& out, RenderStats& stats, std::vector<TraceStep>* log) const;
+  // The TF's pieces as the packet walk loads them (render.cpp), built once per frame: the
+  // PreIntegrator a renderer holds can be replaced between frames (a sweep's new TF).
+  struct PacketPieces;
+  std::shared_ptr<const PacketPieces> packetPieces() const;
   // The pixels [x0, x1) x [y0, y1) of a frame that usesPackets(), 8 rays at a time (AVX2)
   // or 16 (AVX-512): render/packet_walk.inc.
   template <bool kVolume, bool kIso>
   void tracePackets8(const Camera& camera, const RenderSettings& s, const View& view, const WalkRegion* region,
-                     const EntryScene::Coverage& coverage, int x0, int y0, int x1, int y1, Frame& frame,
-                     RenderStats& stats) const;
+                     const EntryScene::Coverage& coverage, const PacketPieces& pieces, int x0, int y0, int x1,
+                     int y1, Frame& frame, RenderStats& stats) const;
   template <bool kVolume, bool kIso>
   void tracePackets16(const Camera& camera, const RenderSettings& s, const View& view, const WalkRegion* region,
-                      const EntryScene::Coverage& coverage, int x0, int y0, int x1, int y1, Frame& frame,
-                      RenderStats& stats) const;
+                      const EntryScene::Coverage& coverage, const PacketPieces& pieces, int x0, int y0, int x1,
+                      int y1, Frame& frame, RenderStats& stats) const;
   void dispatch(const Ray& ray, float tStart, const RenderSettings& s, const View& view, const WalkRegion* region,
                 PixelOut& out, RenderStats& stats, std::vector<TraceStep>* log) const;
   float startDistance(const Ray& ray) const;
