@@ -642,43 +642,60 @@ struct Located {
 // PelDetector::step's walks for the lanes `active` towards p from start, 16 at a time: the
 // same steps and the same blends. Lanes that meet a zero-volume tet join odd (the scalar walk
 // passes through those) and stop.
-Located walk(const Rec& r, const V3& p, vi start, vm active, vm& odd, PelStats& stats) {
+// kGroups independent groups of such walks at once (group g: the points p[g] from start[g]
+// for the lanes active[g]), a step of each per round, so that one group's chain of loads
+// overlaps the others': the same steps and results as kGroups calls of one group.
+template <int kGroups>
+void walkGroups(const Rec& r, const V3* p, const vi* start, const vm* active, Located* out, vm& odd, PelStats& stats) {
   const vf zero = _mm512_setzero_ps();
-  Located out{ci(-1), {zero, zero, zero}, zero, 0};
-  if (!active) return out;
-  alignas(64) int32_t off[16];
-  vi t = start, foundTet = ci(-1), foundIds[4] = {ci(0), ci(0), ci(0), ci(0)};
-  vf lambda[4] = {zero, zero, zero, zero};
-  vm act = active, found = 0;
+  alignas(64) int32_t off[kGroups][16];
+  vi t[kGroups], foundTet[kGroups], foundIds[kGroups][4];
+  vf lambda[kGroups][4];
+  vm act[kGroups], found[kGroups];
   uint64_t steps = 0;
-  for (int it = 1; act; ++it) {
-    steps += uint64_t(count(act));
-    const vi tt = _mm512_maskz_mov_epi32(act, t);  // lanes not walking read tet 0
-    storei(off, _mm512_slli_epi32(tt, 3));
+  unsigned any = 0;
+  for (int g = 0; g < kGroups; ++g) {
+    out[g] = Located{ci(-1), {zero, zero, zero}, zero, 0};
+    t[g] = start[g];
+    foundTet[g] = ci(-1);
+    for (int k = 0; k < 4; ++k) {
+      foundIds[g][k] = ci(0);
+      lambda[g][k] = zero;
+    }
+    act[g] = active[g];
+    found[g] = 0;
+    any |= active[g];
+  }
+  if (!any) return;
+  // One step of group g's walks.
+  const auto step = [&](int g, int it) __attribute__((always_inline)) {
+    steps += uint64_t(count(act[g]));
+    const vi tt = _mm512_maskz_mov_epi32(act[g], t[g]);  // lanes not walking read tet 0
+    storei(off[g], _mm512_slli_epi32(tt, 3));
     vi q[4], nb[4];
-    loadRecords(r.cells, off, q, nb);
-    storei(off, _mm512_slli_epi32(q[0], 2));
+    loadRecords(r.cells, off[g], q, nb);
+    storei(off[g], _mm512_slli_epi32(q[0], 2));
     vf v0[4];
-    loadRows(r.vertices, off, v0);
+    loadRows(r.vertices, off[g], v0);
     // B's 9 floats (column-major): 0-3, 4-7 and 5-8.
     const vi b9 = _mm512_mullo_epi32(tt, ci(9));
     vf B03[4], B47[4], B58[4];
-    storei(off, b9);
-    loadRows(r.barycentric, off, B03);
-    storei(off, _mm512_add_epi32(b9, ci(4)));
-    loadRows(r.barycentric, off, B47);
-    storei(off, _mm512_add_epi32(b9, ci(5)));
-    loadRows(r.barycentric, off, B58);
-    const vf dx = sub(p.x, v0[0]), dy = sub(p.y, v0[1]), dz = sub(p.z, v0[2]);
+    storei(off[g], b9);
+    loadRows(r.barycentric, off[g], B03);
+    storei(off[g], _mm512_add_epi32(b9, ci(4)));
+    loadRows(r.barycentric, off[g], B47);
+    storei(off[g], _mm512_add_epi32(b9, ci(5)));
+    loadRows(r.barycentric, off[g], B58);
+    const vf dx = sub(p[g].x, v0[0]), dy = sub(p[g].y, v0[1]), dz = sub(p[g].z, v0[2]);
     const vf lx = add(add(mul(B03[0], dx), mul(B03[3], dy)), mul(B47[2], dz));
     const vf ly = add(add(mul(B03[1], dx), mul(B47[0], dy)), mul(B47[3], dz));
     const vf lz = add(add(mul(B03[2], dx), mul(B47[1], dy)), mul(B58[3], dz));
     // A zero-volume tet (B = 0, so l = 0, and no insphere): the scalar walk's.
-    for (unsigned m = act & eq(lx, zero) & eq(ly, zero) & eq(lz, zero); m; m &= m - 1) {
+    for (unsigned m = act[g] & eq(lx, zero) & eq(ly, zero) & eq(lz, zero); m; m &= m - 1) {
       const int i = __builtin_ctz(m);
-      if (!(r.insphere[off[i] / 9] > 0.0f)) {
+      if (!(r.insphere[off[g][i] / 9] > 0.0f)) {
         odd = vm(odd | (1u << i));
-        act = vm(act & ~(1u << i));
+        act[g] = vm(act[g] & ~(1u << i));
       }
     }
     const vf l0 = sub(sub(sub(c(1.0f), lx), ly), lz);
@@ -693,39 +710,54 @@ Located walk(const Rec& r, const V3& p, vi start, vm active, vm& odd, PelStats& 
     m = lt(lz, least);
     face = blendi(m, face, ci(3));
     least = blend(m, least, lz);
-    const vm here = act & ge(least, c(-1e-6f));
-    lambda[0] = blend(here, lambda[0], l0);
-    lambda[1] = blend(here, lambda[1], lx);
-    lambda[2] = blend(here, lambda[2], ly);
-    lambda[3] = blend(here, lambda[3], lz);
-    for (int k = 0; k < 4; ++k) foundIds[k] = blendi(here, foundIds[k], q[k]);
-    foundTet = blendi(here, foundTet, tt);
-    found = vm(found | here);
+    const vm here = act[g] & ge(least, c(-1e-6f));
+    lambda[g][0] = blend(here, lambda[g][0], l0);
+    lambda[g][1] = blend(here, lambda[g][1], lx);
+    lambda[g][2] = blend(here, lambda[g][2], ly);
+    lambda[g][3] = blend(here, lambda[g][3], lz);
+    for (int k = 0; k < 4; ++k) foundIds[g][k] = blendi(here, foundIds[g][k], q[k]);
+    foundTet[g] = blendi(here, foundTet[g], tt);
+    found[g] = vm(found[g] | here);
     vi code = nb[0];
     code = blendi(ieq(face, ci(1)), code, nb[1]);
     code = blendi(ieq(face, ci(2)), code, nb[2]);
     code = blendi(ieq(face, ci(3)), code, nb[3]);
-    const vm moved = vm(act & ~here & ~ieq(code, ci(-1)));
-    t = blendi(moved, t, _mm512_srli_epi32(code, 2));
-    act = it < kPelMaxLocateSteps ? moved : vm(0);
+    const vm moved = vm(act[g] & ~here & ~ieq(code, ci(-1)));
+    t[g] = blendi(moved, t[g], _mm512_srli_epi32(code, 2));
+    act[g] = it < kPelMaxLocateSteps ? moved : vm(0);
+  };
+  for (int it = 1; any; ++it) {
+    any = 0;
+    for (int g = 0; g < kGroups; ++g) {
+      if (act[g]) step(g, it);
+      any |= act[g];
+    }
   }
-  stats.locates += uint64_t(count(active));
   stats.locateSteps += steps;
-  stats.outside += uint64_t(count(vm(active & ~found & ~odd)));
-  if (!found) return out;
-  // (gradient, radius) blended with the coordinates clamped at 0, as step() has it.
-  vf b[4] = {zero, zero, zero, zero};
-  for (int k = 0; k < 4; ++k) {
-    storei(off, _mm512_slli_epi32(_mm512_maskz_mov_epi32(found, foundIds[k]), 2));
-    vf d[4];
-    loadRows(r.vertexData, off, d);
-    const vf l = _mm512_max_ps(zero, lambda[k]);
-    for (int j = 0; j < 4; ++j) b[j] = add(b[j], mul(l, d[j]));
+  for (int g = 0; g < kGroups; ++g) {
+    stats.locates += uint64_t(count(active[g]));
+    stats.outside += uint64_t(count(vm(active[g] & ~found[g] & ~odd)));
+    if (!found[g]) continue;
+    // (gradient, radius) blended with the coordinates clamped at 0, as step() has it.
+    vf b[4] = {zero, zero, zero, zero};
+    for (int k = 0; k < 4; ++k) {
+      storei(off[g], _mm512_slli_epi32(_mm512_maskz_mov_epi32(found[g], foundIds[g][k]), 2));
+      vf d[4];
+      loadRows(r.vertexData, off[g], d);
+      const vf l = _mm512_max_ps(zero, lambda[g][k]);
+      for (int j = 0; j < 4; ++j) b[j] = add(b[j], mul(l, d[j]));
+    }
+    out[g].tet = foundTet[g];
+    out[g].grad = {b[0], b[1], b[2]};
+    out[g].radius = b[3];
+    out[g].inside = found[g];
   }
-  out.tet = foundTet;
-  out.grad = {b[0], b[1], b[2]};
-  out.radius = b[3];
-  out.inside = found;
+}
+
+// One group of walks (walkGroups).
+Located walk(const Rec& r, const V3& p, vi start, vm active, vm& odd, PelStats& stats) {
+  Located out;
+  walkGroups<1>(r, &p, &start, &active, &out, odd, stats);
   return out;
 }
 
@@ -845,7 +877,8 @@ uint32_t PelDetector::evaluate16(const PelQuery* q, int n, const glm::vec3& eye,
     }
   }
   Located sample[4];
-  for (int k = 0; k < 4; ++k) sample[k] = walk(r, p[k], start[k], alive, odd, stats);
+  const vm aliveAll[4] = {alive, alive, alive, alive};
+  walkGroups<4>(r, p, start, aliveAll, sample, odd, stats);
   alive = vm(alive & ~odd);
 
   // grad I at the centre for the eye's light, w, and the curvature that picks the first side.
@@ -900,8 +933,13 @@ uint32_t PelDetector::evaluate16(const PelQuery* q, int n, const glm::vec3& eye,
     const vm alongU = ge(vabs(dot(w, su)), vabs(dot(w, sv)));
     const V3 aPlus = blend(alongU, spk[2], spk[0]), aMinus = blend(alongU, spk[3], spk[1]);
     const V3 bPlus = blend(alongU, spk[0], spk[2]), bMinus = blend(alongU, spk[1], spk[3]);
-    const Located ap = walk(r, aPlus, blendi(alongU, sstart[2], sstart[0]), go, odd, stats);
-    const Located am = walk(r, aMinus, blendi(alongU, sstart[3], sstart[1]), go, odd, stats);
+    const V3 aPoints[2] = {aPlus, aMinus};
+    const vi aStarts[2] = {blendi(alongU, sstart[2], sstart[0]), blendi(alongU, sstart[3], sstart[1])};
+    const vm aLanes[2] = {go, go};
+    Located aFound[2];
+    walkGroups<2>(r, aPoints, aStarts, aLanes, aFound, odd, stats);
+    const Located& ap = aFound[0];
+    const Located& am = aFound[1];
     go = vm(go & ~odd);
     const vf Iap = pel16::illumination(aPlus, ap.grad, light, ap.inside), Iam = pel16::illumination(aMinus, am.grad, light, am.inside);
     const vf bound = mul(vabs(pel16::pairDerivative(Iap, Iam, ap.inside, am.inside, I0s, sdelta)), c(1.0f - kPairMargin));
@@ -911,8 +949,13 @@ uint32_t PelDetector::evaluate16(const PelQuery* q, int n, const glm::vec3& eye,
     stopped = vm(stopped | ruled);
     go = vm(go & ~ruled);
     // The other pair, and the side's full gradient.
-    const Located bp = walk(r, bPlus, blendi(alongU, sstart[0], sstart[2]), go, odd, stats);
-    const Located bm = walk(r, bMinus, blendi(alongU, sstart[1], sstart[3]), go, odd, stats);
+    const V3 bPoints[2] = {bPlus, bMinus};
+    const vi bStarts[2] = {blendi(alongU, sstart[0], sstart[2]), blendi(alongU, sstart[1], sstart[3])};
+    const vm bLanes[2] = {go, go};
+    Located bFound[2];
+    walkGroups<2>(r, bPoints, bStarts, bLanes, bFound, odd, stats);
+    const Located& bp = bFound[0];
+    const Located& bm = bFound[1];
     go = vm(go & ~odd);
     const vf Ibp = pel16::illumination(bPlus, bp.grad, light, bp.inside), Ibm = pel16::illumination(bMinus, bm.grad, light, bm.inside);
     const vm sin0 = vm((alongU & ap.inside) | (~alongU & bp.inside)), sin1 = vm((alongU & am.inside) | (~alongU & bm.inside));
@@ -1029,11 +1072,15 @@ uint32_t PelDetector::filter16(const FilterCase* fc, int n, const glm::vec3& eye
     const vf sdelta = mul(c(spec.alpha), sr);
     const V3 sdirs[4] = {su, neg(su), sv, neg(sv)};
     V3 spk[4];
-    Located s[4];
+    vi starts[4];
+    vm groups[4];
     for (int k = 0; k < 4; ++k) {
       spk[k] = add(sp, scale(sdelta, sdirs[k]));
-      s[k] = walk(r, spk[k], at.tet, go, odd, stats);
+      starts[k] = at.tet;
+      groups[k] = go;
     }
+    Located s[4];
+    walkGroups<4>(r, spk, starts, groups, s, odd, stats);
     go = vm(go & ~odd);
     const vf I0s = pel16::illumination(sp, at.grad, light, lanes);
     vf I[4];
