@@ -246,6 +246,38 @@ TEST(Packets, SameFrameWithIsosurfacesAndLines) {
   EXPECT_GT(batched.pel.evaluations, 2000u);
 }
 
+// A renderer's PreIntegrator replaced between frames (as a sweep replaces it for a new TF):
+// the next frame is that of a renderer built with the new one, in both walks (the packet
+// walk's piece tables are the frame's, not the renderer's).
+TEST(Packets, FrameAfterTheTransferFunctionIsReplacedIsTheNewOnes) {
+  RenderFixture fx(torusGrid(16), torusTf(1.0f));
+  // The same TF in other colours and a lower opacity: segments the vector step integrates
+  // itself, with the new pieces' fields.
+  std::vector<TfPoint> other = torusTf(0.5f).points();
+  for (TfPoint& p : other) p.color = glm::vec3(p.color.z, 1.0f - p.color.x, p.color.y);
+  const Camera cam = test::lookAt({1.4, -2.1, 1.6}, 64, 48, 40.0);
+  for (bool packets : {false, true}) {
+    RenderSettings s;
+    s.packets = packets;
+    RenderStats stats;
+    const Frame before = fx.renderer->render(cam, s, stats);
+    *fx.pre = PreIntegrator(TransferFunction(other), 512);
+    const Frame after = fx.renderer->render(cam, s, stats);
+    PreIntegrator fresh(TransferFunction(other), 512);
+    const Renderer renderer(fx.mesh, fx.gradients, 0, fresh);
+    const Frame expected = renderer.render(cam, s, stats);
+    ASSERT_EQ(after.color.size(), expected.color.size());
+    size_t differing = 0, changed = 0;
+    for (size_t i = 0; i < after.color.size(); ++i) {
+      differing += std::memcmp(&after.color[i], &expected.color[i], sizeof(glm::vec4)) != 0;
+      changed += std::memcmp(&after.color[i], &before.color[i], sizeof(glm::vec4)) != 0;
+    }
+    EXPECT_EQ(differing, 0u) << (packets ? "packets" : "one ray");
+    EXPECT_GT(changed, after.color.size() / 10) << (packets ? "packets" : "one ray");
+    *fx.pre = PreIntegrator(torusTf(1.0f), 512);
+  }
+}
+
 // The mesh small in a large image: most tiles no ray of which can enter are not traced at all
 // (their pixels keep the background render() starts every pixel with), and in the others the
 // rays of blocks no entry face reaches skip their set-up. The same frame as with the cull off,
