@@ -135,8 +135,7 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
   // tile, so the result stays independent of the thread count.
   PelHint hint;
   // The tests that wait for the tile's end (RenderSettings::pelBatch), there 16 at a time;
-  // the thread's, so that its vectors keep their memory from tile to tile (a tile's own cost
-  // 3 % of torso_pel's frame in allocations).
+  // the thread's, so that its vectors keep their memory from tile to tile.
   thread_local PelWait wait;
   wait.clear();
   PelWait* const waitFor = kIso && s.pelBatch ? &wait : nullptr;

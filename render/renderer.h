@@ -260,7 +260,7 @@ class Renderer {
   template <bool kVolume, bool kIso, bool kLog, bool kChords>
   bool walkStep(Walk& w, const RenderSettings& s, const View& view, const WalkRegion* region, const EntryScene& entry,
                 PixelOut& out, RenderStats& stats, std::vector<TraceStep>* log) const;
-  // The TF's pieces as the packet walk loads them (render.cpp), built once per frame: the
+  // The TF's pieces as the packet walk loads them (renderer.cpp), built once per frame: the
   // PreIntegrator a renderer holds can be replaced between frames (a sweep's new TF).
   struct PacketPieces;
   std::shared_ptr<const PacketPieces> packetPieces() const;
