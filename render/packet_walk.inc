@@ -129,18 +129,33 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
   const int tileW = x1 - x0, count = (x1 - x0) * (y1 - y0);
   const glm::vec4 bg = s.background;
   Lanes L{};
-  Walk walks[N];
-  PixelOut outs[N];
+  // Each pixel's walk and output, by the tile's pixel (the lanes' pixel[i]): a ray paused for
+  // its line test keeps them in place while its lane takes another pixel. The thread's, so
+  // that their memory stays from tile to tile.
+  // (thread_local objects are reached through references: each use of one would check that
+  // it is initialised.)
+  thread_local std::vector<Walk> walkOfThread;
+  thread_local std::vector<PixelOut> outOfThread;
+  std::vector<Walk>& walkOf = walkOfThread;
+  std::vector<PixelOut>& outOf = outOfThread;
+  if (walkOf.size() < size_t(count)) {
+    walkOf.resize(size_t(count));
+    outOf.resize(size_t(count));
+  }
   // One hint for the line test (PelHint) for all lanes: the lanes' schedule is fixed per
   // tile, so the result stays independent of the thread count.
   PelHint hint;
   // The tests that wait for the tile's end (RenderSettings::pelBatch), there 16 at a time;
   // the thread's, so that its vectors keep their memory from tile to tile.
-  thread_local PelWait wait;
+  thread_local PelWait waitThread;
+  PelWait& wait = waitThread;
   wait.clear();
   PelWait* const waitFor = kIso && s.pelBatch ? &wait : nullptr;
   const int isoCount = kIso ? static_cast<int>(s.isosurfaces.size()) : 0;
   int pixel[N];
+  // Lane i's walk and output.
+  const auto walks = [&](int i) -> Walk& { return walkOf[size_t(pixel[i])]; };
+  const auto outs = [&](int i) -> PixelOut& { return outOf[size_t(pixel[i])]; };
   int next = 0;
   int firstCap = -1;  // the tile's first pixel (in pixel order) stopped by the step cap
   // The TF's pieces (PacketPieces): a row per piece, and field by field for the permutes.
@@ -170,9 +185,9 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
     L.piece[i] = piece;
     for (int k = 0; k < kPieceFields; ++k) L.p.f[k][i] = pieceTable[piece].f[k];
   };
-  // Lane i from walks[i], its piece looked up when not known.
+  // Lane i from its walk, its piece looked up when not known.
   auto toLane = [&](int i) {
-    Walk& w = walks[i];
+    Walk& w = walks(i);
     for (int k = 0; k < 3; ++k) {
       L.o[k][i] = w.frame.o[k];
       L.u[k][i] = w.frame.u[k];
@@ -201,9 +216,9 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
     // segment() with the piece unknown looks it up from the segment's start: the same piece.
     putPiece(i, w.piece, w.sIn);
   };
-  // walks[i] from lane i (what the vector steps change).
+  // Lane i's walk from the lane (what the vector steps change).
   auto fromLane = [&](int i) {
-    Walk& w = walks[i];
+    Walk& w = walks(i);
     for (int k = 0; k < 3; ++k) {
       w.r[k] = RayVertex{uint32_t(L.rid[k][i]) ^ kBias, glm::vec3(L.rx[k][i], L.ry[k][i], L.rz[k][i]), L.rs[k][i]};
       w.e[k] = L.e[k][i];
@@ -222,40 +237,112 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
       }
   };
   // The ray of the tile's next pixel into lane i; false when the tile has no more.
+  auto finish = [&](int i) {
+    const Walk& w = walks(i);
+    outs(i).acc = w.acc;
+    stats.cellSteps += w.cellSteps;
+    stats.behindEyeSteps += w.behindEye;
+    stats.ambiguousExits += w.ambiguous;
+    if (outs(i).waiting >= 0)
+      wait.pixel[size_t(outs(i).waiting)] = size_t(y0 + pixel[i] / tileW) * size_t(frame.width) + size_t(x0 + pixel[i] % tileW);
+    storePixel(pixel[i], outs(i));
+  };
+  // The rays paused at a line test on a surface they go on past (PixelOut::paused), and those
+  // whose test is done, to take a lane again before the tile's next pixels do: the thread's,
+  // so that their memory stays from tile to tile.
+  thread_local std::vector<int> parkedThread, readyThread;  // tile pixels
+  thread_local std::vector<PelQuery> parkedQueriesThread;
+  thread_local std::vector<PelResult> parkedResultsThread;
+  std::vector<int>& parked = parkedThread;
+  std::vector<int>& ready = readyThread;
+  std::vector<PelQuery>& parkedQueries = parkedQueriesThread;
+  std::vector<PelResult>& parkedResults = parkedResultsThread;
+  parked.clear();
+  ready.clear();
+  size_t readyNext = 0;
+  // The parked rays' tests, in the order they paused (runs of one isosurface together), 16 at
+  // a time (PelDetector::evaluateAll); each ray's colour as the test leaves it, and its line
+  // layers where the test was its first.
+  auto runParked = [&] {
+    const size_t n = parked.size();
+    parkedQueries.resize(n);
+    parkedResults.resize(n);
+    for (size_t k = 0; k < n; ++k) parkedQueries[k] = outOf[size_t(parked[k])].pausedQuery;
+    for (size_t a = 0, b = 0; a < n; a = b) {
+      const int iso = outOf[size_t(parked[a])].pausedIso;
+      for (b = a + 1; b < n && outOf[size_t(parked[b])].pausedIso == iso;) ++b;
+      pel_.evaluateAll(&parkedQueries[a], b - a, view.eye, s.isosurfaces[size_t(iso)].pel, stats.pel, &hint,
+                       &parkedResults[a]);
+    }
+    if (readyNext == ready.size()) {
+      ready.clear();
+      readyNext = 0;
+    }
+    for (size_t k = 0; k < n; ++k) {
+      PixelOut& out = outOf[size_t(parked[k])];
+      const PelResult& r = parkedResults[k];
+      if (out.pausedFirst) {
+        out.line = r.line;
+        if (r.valid) {
+          out.lineStrength = r.strength;
+          out.lineScaled = r.scaled;
+        }
+      }
+      walkOf[size_t(parked[k])].acc = r.line ? out.pausedWithLine : out.pausedWithout;
+      out.paused = false;
+      ready.push_back(parked[k]);
+    }
+    parked.clear();
+  };
+  auto park = [&](int i) {
+    parked.push_back(pixel[i]);
+    if (parked.size() >= size_t(N)) runParked();
+  };
+  // Set when parked rays' tests ran because lanes ran out of pixels: the lanes that died
+  // waiting take the rays back (the loop below).
+  bool revive = false;
   auto fill = [&](int i) {
+   for (;;) {
+    // A ray whose test is done takes the tet it paused in again, from the surface on.
+    while (readyNext < ready.size()) {
+      pixel[i] = ready[readyNext++];
+      if (walkStep<kVolume, kIso, false, false>(walks(i), s, view, region, entry, outs(i), stats, nullptr)) {
+        if (!outs(i).paused) {
+          toLane(i);
+          return true;
+        }
+        park(i);
+      } else {
+        finish(i);
+      }
+    }
     while (next < count) {
       const int p = next++;
       ++stats.rays;
       const int x = x0 + p % tileW, y = y0 + p / tileW;
       const float farthest = coverage.farthest(x, y);
       if (farthest == -INFINITY) continue;  // no entry: the background render() filled in
-      walks[i] = Walk{};
-      outs[i] = PixelOut{};
-      outs[i].pelHint = &hint;
-      outs[i].pelWait = waitFor;
-      outs[i].farthestEntry = farthest;
+      pixel[i] = p;
+      walks(i) = Walk{};
+      outs(i) = PixelOut{};
+      outs(i).pelHint = &hint;
+      outs(i).pelWait = waitFor;
+      outs(i).farthestEntry = farthest;
       const Ray ray = camera.ray(x + 0.5, y + 0.5);
       const float back = startDistance(ray);
-      outs[i].entriesFrom(coverage, x, y);
-      if (beginWalk<kIso>(Ray{ray.origin - back * ray.direction, ray.direction}, back, entry, outs[i].firstFace,
-                          walks[i], stats)) {
-        pixel[i] = p;
+      outs(i).entriesFrom(coverage, x, y);
+      if (beginWalk<kIso>(Ray{ray.origin - back * ray.direction, ray.direction}, back, entry, outs(i).firstFace,
+                          walks(i), stats)) {
         toLane(i);
         return true;
       }
-      storePixel(p, outs[i]);
+      storePixel(p, outs(i));
     }
-    return false;
-  };
-  auto finish = [&](int i) {
-    const Walk& w = walks[i];
-    outs[i].acc = w.acc;
-    stats.cellSteps += w.cellSteps;
-    stats.behindEyeSteps += w.behindEye;
-    stats.ambiguousExits += w.ambiguous;
-    if (outs[i].waiting >= 0)
-      wait.pixel[size_t(outs[i].waiting)] = size_t(y0 + pixel[i] / tileW) * size_t(frame.width) + size_t(x0 + pixel[i] % tileW);
-    storePixel(pixel[i], outs[i]);
+    // No pixel left: the parked rays' tests now, so that lanes do not wait for them idle.
+    if (parked.empty()) return false;
+    runParked();
+    revive = true;
+   }
   };
 
   uint32_t live = 0;
@@ -483,7 +570,7 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
           if (a.a < s.earlyTermination) composite(a, pre_.segment(L.segS[i], L.sIn[i], L.segLen[i], piece));
           if (a.a >= s.earlyTermination) {
             fromLane(i);
-            walks[i].acc = a;
+            walks(i).acc = a;
             ++stats.earlyTerminated;
             finish(i);
             if (!fill(i)) live &= ~(1u << i);
@@ -495,12 +582,22 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
         }
       }
       fromLane(i);
-      if (walkStep<kVolume, kIso, false, false>(walks[i], s, view, region, entry, outs[i], stats, nullptr)) {
-        toLane(i);
+      if (walkStep<kVolume, kIso, false, false>(walks(i), s, view, region, entry, outs(i), stats, nullptr)) {
+        if (!outs(i).paused) {
+          toLane(i);
+          continue;
+        }
+        park(i);  // its line test first
       } else {
         finish(i);
-        if (!fill(i)) live &= ~(1u << i);
       }
+      if (!fill(i)) live &= ~(1u << i);
+    }
+    // Rays whose tests ran when the pixels ran out: back into the lanes that died.
+    if (revive) {
+      revive = false;
+      for (int i = 0; i < N; ++i)
+        if (!(live & (1u << i)) && readyNext < ready.size() && fill(i)) live |= 1u << i;
     }
   }
   stats.cellSteps += vectorSteps;

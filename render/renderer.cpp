@@ -71,6 +71,13 @@ struct Renderer::PixelOut {
   PelHint* pelHint = nullptr;            // the tile's (see PelHint)
   PelWait* pelWait = nullptr;            // where a test that ends the ray waits (null: none waits)
   int waiting = -1;                      // the ray's test in pelWait, if one waits
+  // A test where the ray goes on past the surface (pelWait set): the ray pauses there until
+  // the test is done (the packet walk parks it), with the hit's test and both colours.
+  bool paused = false;
+  PelQuery pausedQuery;
+  int pausedIso = -1;
+  bool pausedFirst = false;
+  glm::vec4 pausedWithLine{0.0f}, pausedWithout{0.0f};
   float farthestEntry = INFINITY;        // no entry face beyond this depth (EntryScene::Coverage)
   uint32_t firstFace = kBoundary;        // the face the ray enters by first (Coverage::entries), if known
   // The faces it enters by after leaving, nearest first (Coverage::later), when laterKept;
@@ -233,11 +240,11 @@ Renderer::View Renderer::makeView(const Camera& camera) {
 
 // Lines composite in front of their surface at the same depth: opaque lines (the default)
 // hide the surface, translucent ones tint it.
-void Renderer::isoHit(const RenderSettings& s, const View& view, const IsoHit& h, glm::vec4& acc, PixelOut& out,
+bool Renderer::isoHit(const RenderSettings& s, const View& view, const IsoHit& h, glm::vec4& acc, PixelOut& out,
                       RenderStats& stats) const {
   const IsoSpec& iso = s.isosurfaces[size_t(h.iso)];
   const bool linesStyle = s.style == RenderStyle::Lines;
-  if (linesStyle && !iso.pel.enabled) return;  // the lines style draws only surfaces with lines
+  if (linesStyle && !iso.pel.enabled) return false;  // the lines style draws only surfaces with lines
   ++stats.isoHits;
   const float gl = glm::length(h.gradient);
   const glm::vec3 n = gl > 0 ? h.gradient / gl : -h.direction;
@@ -265,6 +272,16 @@ void Renderer::isoHit(const RenderSettings& s, const View& view, const IsoHit& h
       wait.pixel.push_back(0);  // set when the ray's pixel is written
       out.pelTested = true;
       acc = without;
+    } else if (out.pelWait) {
+      // The ray goes on past the surface, differently with the line: it pauses here until
+      // the test is done (the packet walk parks it and runs such tests 16 at a time).
+      out.paused = true;
+      out.pausedQuery = query;
+      out.pausedIso = h.iso;
+      out.pausedFirst = !out.pelTested;
+      out.pausedWithLine = withLine;
+      out.pausedWithout = without;
+      out.pelTested = true;
     } else {
       const PelResult r = pel_.evaluate(query.x, query.tet, view.eye, query.pixelSize, iso.pel, stats.pel, out.pelHint);
       if (!out.pelTested) {
@@ -285,6 +302,7 @@ void Renderer::isoHit(const RenderSettings& s, const View& view, const IsoHit& h
     out.depth = h.t - h.tStart;
     out.normal = glm::dot(n, h.direction) > 0 ? -n : n;
   }
+  return out.paused;
 }
 
 // The state of one ray's walk between two steps.
@@ -309,6 +327,11 @@ struct Renderer::Walk {
   float chordStart;    // where the ray last entered the walked part
   int steps = 0;
   int piece = -1;      // the TF piece of sIn when known (pre_.segment carries it along the ray)
+  // Paused at an isosurface hit in the current tet (PixelOut::paused): walkStep takes the tet
+  // again from there, the next isosurface of its order resumeIso, the segment from resumeT
+  // and resumeS on, and acc as the test left it (nothing counted twice). -1: not paused.
+  int resumeIso = -1;
+  float resumeT = 0.0f, resumeS = 0.0f;
   bool reentry = false;
   bool rasterEntry = false;  // entered first by the raster's face (PixelOut::firstFace)
   FacePoint pIn;       // the entry point by vertex ids and weights (isosurface normals)
@@ -363,7 +386,8 @@ template <bool kVolume, bool kIso, bool kLog, bool kChords>
   float* const e = w.e;
   const float earlyTermination = s.earlyTermination;
   const bool table = s.integrator == Integrator::Table;
-  if (++w.steps > s.maxSteps) {
+  const bool resuming = w.resumeIso >= 0;
+  if (!resuming && ++w.steps > s.maxSteps) {
     out.stepCap = true;
     out.stepCapTet = w.tet;
     return false;
@@ -375,7 +399,7 @@ template <bool kVolume, bool kIso, bool kLog, bool kChords>
   // r[io]. The vertex and face selections below branch, as exitCase does: see there.
   float d[3];
   int which;
-  if (!walk::exitCase(v, r, d, which)) ++w.ambiguous;
+  if (!walk::exitCase(v, r, d, which) && !resuming) ++w.ambiguous;
   const auto [ix, iy, io] = walk::exitIndices(which);
   const int exitFace = localIndex(q, r[io].id);
   const uint32_t code = faceCode(w.tet, static_cast<uint32_t>(exitFace));
@@ -391,7 +415,7 @@ template <bool kVolume, bool kIso, bool kLog, bool kChords>
   FacePoint pOut;
   if constexpr (kIso) pOut.set(v, r[ix], r[iy], wt);
   if constexpr (kLog)
-    log->push_back(TraceStep{w.tet, w.entryFace, exitFace, tIn - tStart, tOut - tStart, sIn, sOut, w.reentry});
+    if (!resuming) log->push_back(TraceStep{w.tet, w.entryFace, exitFace, tIn - tStart, tOut - tStart, sIn, sOut, w.reentry});
   w.reentry = false;
 
   glm::vec4 acc = w.acc;
@@ -399,7 +423,7 @@ template <bool kVolume, bool kIso, bool kLog, bool kChords>
     ++w.behindEye;
     w.piece = -1;
   } else {
-    ++w.cellSteps;
+    if (!resuming) ++w.cellSteps;
     // Clip the segment to start at the eye.
     float ta = tIn, sa = sIn, fa = 0.0f;  // where the part still to integrate starts
     if (ta < tStart) {
@@ -412,13 +436,22 @@ template <bool kVolume, bool kIso, bool kLog, bool kChords>
       out.walkLength += double(tOut) - double(ta);
       ++out.segments;
     }
+    [[maybe_unused]] const float saFirst = sa;  // the isosurfaces' order is the segment's, resumed or not
+    [[maybe_unused]] int firstIso = 0;
+    if (resuming) {
+      firstIso = w.resumeIso;
+      ta = w.resumeT;
+      sa = w.resumeS;
+      w.resumeIso = -1;
+      w.piece = -1;
+    }
     if constexpr (kIso) {
       // Isosurface crossings in this segment, in ray order; (s >= value) decides the side,
       // so a vertex exactly at the isovalue is crossed once.
       const int isoCount = static_cast<int>(s.isosurfaces.size());
       const float segLen = tOut - tIn;
-      const bool up = sOut > sa;
-      for (int k = 0; k < isoCount && acc.a < earlyTermination; ++k) {
+      const bool up = sOut > saFirst;
+      for (int k = firstIso; k < isoCount && acc.a < earlyTermination; ++k) {
         const int isoIndex = up ? k : isoCount - 1 - k;
         const float value = s.isosurfaces[size_t(isoIndex)].value;
         if ((sa >= value) == (sOut >= value)) continue;
@@ -433,8 +466,15 @@ template <bool kVolume, bool kIso, bool kLog, bool kChords>
           grad += (1.0f - f) * w.pIn.w[k2] * glm::vec3(vertexData[w.pIn.g[k2]]);
           grad += f * pOut.w[k2] * glm::vec3(vertexData[pOut.g[k2]]);
         }
-        isoHit(s, view, IsoHit{w.tet, isoIndex, tHit, grad, w.frame.o, w.frame.u, w.frame.v, w.frame.d, tStart}, acc,
-               out, stats);
+        if (isoHit(s, view, IsoHit{w.tet, isoIndex, tHit, grad, w.frame.o, w.frame.u, w.frame.v, w.frame.d, tStart},
+                   acc, out, stats)) {
+          // Paused for the line test: the tet again from this hit once it is done.
+          w.resumeIso = k + 1;
+          w.resumeT = tHit;
+          w.resumeS = value;
+          w.acc = acc;
+          return true;
+        }
         ta = tHit;
         sa = value;
         w.piece = -1;

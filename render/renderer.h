@@ -238,7 +238,9 @@ class Renderer {
     float tStart;         // ray parameter of the eye (depths are measured from there)
   };
   // An isosurface crossing: the line test, the surface and its first-hit layers.
-  void isoHit(const RenderSettings& s, const View& view, const IsoHit& hit, glm::vec4& acc, PixelOut& out,
+  // Returns true where the ray pauses for its line test (PixelOut::paused): acc is then as it
+  // was before the hit.
+  bool isoHit(const RenderSettings& s, const View& view, const IsoHit& hit, glm::vec4& acc, PixelOut& out,
               RenderStats& stats) const;
   // kChords: sum the in-mesh length (for checkChords only).
   // region: the tets to walk (null: all of them).
