@@ -77,11 +77,13 @@ struct RenderSettings {
   // (or the walked part) enters again by the first of its pixel's that lies beyond, without
   // asking Embree. Off: Embree finds every re-entry.
   bool rasterReentry = true;
-  // In the packet walk, a line test at an isosurface hit that ends its ray (the surface, with
-  // or without the line, reaches early termination) waits for the end of its tile, where the
-  // tile's tests run together, 16 at a time in vector lanes on a CPU with AVX-512
-  // (PelDetector::evaluateAll); the pixel is composited then. The same lines but where the
-  // hint's starts (PelHint) meet other tets. Off: each test where its ray meets the surface.
+  // In the packet walk, line tests run 16 at a time in vector lanes on a CPU with AVX-512
+  // (PelDetector::evaluateAll): a test at a hit that ends its ray (the surface, with or
+  // without the line, reaches early termination) waits for the end of its tile, its pixel
+  // written without the line and patched where the test finds one; at a surface the ray goes
+  // on past, the ray pauses (it is parked, its lane takes another pixel) until 16 such tests
+  // have gathered, and goes on from the hit once its test is done. The same frames but where
+  // the hint's starts (PelHint) meet other tets. Off: each test where its ray meets the surface.
   bool pelBatch = true;
   // The Frame's layers besides the colour: depth, normal and isoId of the first isosurface
   // hit, and the line layers. Off, they stay empty: for outputs that do not store them (all
