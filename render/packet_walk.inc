@@ -129,19 +129,16 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
   const int tileW = x1 - x0, count = (x1 - x0) * (y1 - y0);
   const glm::vec4 bg = s.background;
   Lanes L{};
-  // Each pixel's walk and output, by the tile's pixel (the lanes' pixel[i]): a ray paused for
-  // its line test keeps them in place while its lane takes another pixel. The thread's, so
-  // that their memory stays from tile to tile.
+  // Each pixel's walk and output, by the tile's pixel (the lanes' pixel[i]), where a ray can
+  // pause for its line test: it keeps them in place while its lane takes another pixel. The
+  // thread's, so that their memory stays from tile to tile. Elsewhere the lanes' own (in the
+  // cache's nearest level: frames 1-2 % faster than with the tile's).
   // (thread_local objects are reached through references: each use of one would check that
   // it is initialised.)
   thread_local std::vector<Walk> walkOfThread;
   thread_local std::vector<PixelOut> outOfThread;
   std::vector<Walk>& walkOf = walkOfThread;
   std::vector<PixelOut>& outOf = outOfThread;
-  if (walkOf.size() < size_t(count)) {
-    walkOf.resize(size_t(count));
-    outOf.resize(size_t(count));
-  }
   // One hint for the line test (PelHint) for all lanes: the lanes' schedule is fixed per
   // tile, so the result stays independent of the thread count.
   PelHint hint;
@@ -153,9 +150,20 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
   PelWait* const waitFor = kIso && s.pelBatch ? &wait : nullptr;
   const int isoCount = kIso ? static_cast<int>(s.isosurfaces.size()) : 0;
   int pixel[N];
+  // Rays pause only at translucent surfaces with lines (in the lines style the surface is an
+  // opaque occluder).
+  const bool pooled = kIso && s.pelBatch && s.style != RenderStyle::Lines &&
+                      std::any_of(s.isosurfaces.begin(), s.isosurfaces.end(),
+                                  [](const IsoSpec& i) { return i.pel.enabled && i.opacity < 1.0f; });
+  if (pooled && walkOf.size() < size_t(count)) {
+    walkOf.resize(size_t(count));
+    outOf.resize(size_t(count));
+  }
+  Walk laneWalks[N];
+  PixelOut laneOuts[N];
   // Lane i's walk and output.
-  const auto walks = [&](int i) -> Walk& { return walkOf[size_t(pixel[i])]; };
-  const auto outs = [&](int i) -> PixelOut& { return outOf[size_t(pixel[i])]; };
+  const auto walks = [&](int i) -> Walk& { return pooled ? walkOf[size_t(pixel[i])] : laneWalks[i]; };
+  const auto outs = [&](int i) -> PixelOut& { return pooled ? outOf[size_t(pixel[i])] : laneOuts[i]; };
   int next = 0;
   int firstCap = -1;  // the tile's first pixel (in pixel order) stopped by the step cap
   // The TF's pieces (PacketPieces): a row per piece, and field by field for the permutes.
@@ -327,6 +335,7 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
       outs(i) = PixelOut{};
       outs(i).pelHint = &hint;
       outs(i).pelWait = waitFor;
+      outs(i).canPause = pooled;
       outs(i).farthestEntry = farthest;
       const Ray ray = camera.ray(x + 0.5, y + 0.5);
       const float back = startDistance(ray);

@@ -73,6 +73,7 @@ struct Renderer::PixelOut {
   int waiting = -1;                      // the ray's test in pelWait, if one waits
   // A test where the ray goes on past the surface (pelWait set): the ray pauses there until
   // the test is done (the packet walk parks it), with the hit's test and both colours.
+  bool canPause = false;  // the walk can park the ray (else such a test runs in place)
   bool paused = false;
   PelQuery pausedQuery;
   int pausedIso = -1;
@@ -272,7 +273,7 @@ bool Renderer::isoHit(const RenderSettings& s, const View& view, const IsoHit& h
       wait.pixel.push_back(0);  // set when the ray's pixel is written
       out.pelTested = true;
       acc = without;
-    } else if (out.pelWait) {
+    } else if (out.pelWait && out.canPause) {
       // The ray goes on past the surface, differently with the line: it pauses here until
       // the test is done (the packet walk parks it and runs such tests 16 at a time).
       out.paused = true;
