@@ -244,6 +244,15 @@ TEST(Packets, SameFrameWithIsosurfacesAndLines) {
       expectSameBits(*fx.renderer, near, lines, &RenderSettings::pelBatch, "lines, opaque surface, tests at the tile's end");
   EXPECT_GT(batched.pel.lines, 100u);
   EXPECT_GT(batched.pel.evaluations, 2000u);
+  // Translucent surfaces, both with lines: the rays pause at each test (twice in a tet where
+  // one crosses both) and go on once it is done; the same bits as each test in place.
+  lines.isosurfaces[0].opacity = 0.6f;
+  lines.isosurfaces[1].pel = lines.isosurfaces[0].pel;
+  expectSameFrame(*fx.renderer, near, lines, "lines, translucent surfaces");
+  const auto [inPlace, paused] = expectSameBits(*fx.renderer, near, lines, &RenderSettings::pelBatch,
+                                                "lines, translucent surfaces, rays paused for their tests");
+  EXPECT_GT(paused.pel.lines, 100u);
+  EXPECT_GT(paused.pel.evaluations, batched.pel.evaluations);
 }
 
 // A renderer's PreIntegrator replaced between frames (as a sweep replaces it for a new TF):
