@@ -584,42 +584,8 @@ inline V3 normalize(const V3& a) { return scale(div(c(1.0f), vsqrt(dot(a, a))), 
 // sum_k d[k] * e[k] in the order sum_k d[k].x e[k].x, as glm has it (du * u + dv * v).
 inline V3 combine(vf du, const V3& u, vf dv, const V3& v) { return add(scale(du, u), scale(dv, v)); }
 
-// Lane i's 4 words at base + off[i], transposed: out[k] holds word k of every lane (one
-// 16-byte load per lane rather than a gather: gathers are slow on the AMD cores here).
-inline void transposeRows(vf t0, vf t1, vf t2, vf t3, vf out[4]) {
-  const __m512d u0 = _mm512_castps_pd(_mm512_unpacklo_ps(t0, t1)), u1 = _mm512_castps_pd(_mm512_unpackhi_ps(t0, t1));
-  const __m512d u2 = _mm512_castps_pd(_mm512_unpacklo_ps(t2, t3)), u3 = _mm512_castps_pd(_mm512_unpackhi_ps(t2, t3));
-  out[0] = _mm512_castpd_ps(_mm512_unpacklo_pd(u0, u2));
-  out[1] = _mm512_castpd_ps(_mm512_unpackhi_pd(u0, u2));
-  out[2] = _mm512_castpd_ps(_mm512_unpacklo_pd(u1, u3));
-  out[3] = _mm512_castpd_ps(_mm512_unpackhi_pd(u1, u3));
-}
-inline void loadRows(const float* base, const int32_t off[16], vf out[4]) {
-  auto quad = [&](int i) {
-    vf r = _mm512_castps128_ps512(_mm_loadu_ps(base + off[i]));
-    r = _mm512_insertf32x4(r, _mm_loadu_ps(base + off[i + 4]), 1);
-    r = _mm512_insertf32x4(r, _mm_loadu_ps(base + off[i + 8]), 2);
-    return _mm512_insertf32x4(r, _mm_loadu_ps(base + off[i + 12]), 3);
-  };
-  transposeRows(quad(0), quad(1), quad(2), quad(3), out);
-}
-// 8 words per lane (a location step's record: vertex ids, neighbour codes).
-inline void loadRecords(const int32_t* base, const int32_t off[16], vi lo[4], vi hi[4]) {
-  auto rec = [&](int i) { return _mm256_loadu_ps(reinterpret_cast<const float*>(base + off[i])); };
-  vf l[4], h[4], lw[4], hw[4];
-  for (int i = 0; i < 4; ++i) {
-    const vf a = _mm512_insertf32x8(_mm512_castps256_ps512(rec(i)), rec(i + 4), 1);
-    const vf b = _mm512_insertf32x8(_mm512_castps256_ps512(rec(i + 8)), rec(i + 12), 1);
-    l[i] = _mm512_shuffle_f32x4(a, b, _MM_SHUFFLE(2, 0, 2, 0));
-    h[i] = _mm512_shuffle_f32x4(a, b, _MM_SHUFFLE(3, 1, 3, 1));
-  }
-  transposeRows(l[0], l[1], l[2], l[3], lw);
-  transposeRows(h[0], h[1], h[2], h[3], hw);
-  for (int k = 0; k < 4; ++k) {
-    lo[k] = _mm512_castps_si512(lw[k]);
-    hi[k] = _mm512_castps_si512(hw[k]);
-  }
-}
+// The 16-lane loads by rows and transposes (the packet walk's too).
+#include "render/rows16.inc"
 
 // What a location step reads (PelDetector::Records), as the lanes address it.
 struct Rec {
@@ -803,6 +769,28 @@ inline void stencilBasis(const V3& grad, const V3* nearU, V3& u, V3& v, vm& used
   }
   v = cross(n, u);
 }
+
+// placeStencil on the lanes go: the basis (from nearU, where given and long enough:
+// usedNear), the spacing delta = alpha r and the four sample points around centre. The
+// lanes without a spacing (a zero-volume tet, where placeStencil takes a neighbour's) join
+// odd and leave go.
+struct Placed {
+  V3 u, v, p[4];
+  vf delta;
+  vm usedNear;
+};
+inline Placed placeStencil(const Rec& r, const PelSpec& spec, const Located& at, const V3& centre, const V3* nearU,
+                           vm& go, vm& odd) {
+  Placed st;
+  stencilBasis(at.grad, nearU, st.u, st.v, st.usedNear);
+  const vf radius = radiusAt(r, spec, at, go);
+  odd = vm(odd | (go & ~gt(radius, _mm512_setzero_ps())));
+  go = vm(go & ~odd);
+  st.delta = mul(c(spec.alpha), radius);
+  const V3 dirs[4] = {st.u, neg(st.u), st.v, neg(st.v)};
+  for (int k = 0; k < 4; ++k) st.p[k] = add(centre, scale(st.delta, dirs[k]));
+  return st;
+}
 }  // namespace pel16
 }  // namespace
 
@@ -832,20 +820,12 @@ uint32_t PelDetector::evaluate16(const PelQuery* q, int n, const glm::vec3& eye,
   // The centre and its stencil (buildStencil), the hint's nearest stencil giving the starts.
   const Located centre = walk(r, x, ldi(qt), lanes, odd, stats);
   vm alive = vm(centre.inside & ~odd);
-  V3 u, v;
-  vm unusedNear;
-  stencilBasis(centre.grad, nullptr, u, v, unusedNear);
-  const vf radius = radiusAt(r, spec, centre, alive);
-  odd = vm(odd | (alive & ~gt(radius, zero)));  // a zero-volume tet's spacing: evaluate()'s
-  alive = vm(alive & ~odd);
-  const vf delta = mul(c(spec.alpha), radius);
-  const V3 dirs[4] = {u, neg(u), v, neg(v)};
-  V3 p[4];
-  vi start[4];
-  for (int k = 0; k < 4; ++k) {
-    p[k] = add(x, scale(delta, dirs[k]));
-    start[k] = centre.tet;
-  }
+  const Placed st = pel16::placeStencil(r, spec, centre, x, nullptr, alive, odd);
+  const V3& u = st.u;
+  const V3& v = st.v;
+  const V3* const p = st.p;
+  const vf delta = st.delta;
+  vi start[4] = {centre.tet, centre.tet, centre.tet, centre.tet};
   if (hint && hint->used > 0) {
     vi slot = ci(-1);
     vf best = c(INFINITY);
@@ -913,21 +893,16 @@ uint32_t PelDetector::evaluate16(const PelQuery* q, int n, const glm::vec3& eye,
     const V3 sp = add(x, scale(mul(sign, gamma), w));
     const Located at = walk(r, sp, centre.tet, go, odd, stats);
     go = vm(go & at.inside & ~odd);
-    V3 su, sv;
-    vm usedNear;
-    stencilBasis(at.grad, &u, su, sv, usedNear);
-    const vf sr = radiusAt(r, spec, at, go);
-    const vf sdelta = mul(c(spec.alpha), sr);
-    odd = vm(odd | (go & ~gt(sdelta, zero)));  // evaluate() locates all four there
+    const Placed sst = pel16::placeStencil(r, spec, at, sp, &u, go, odd);
+    const V3& su = sst.u;
+    const V3& sv = sst.v;
+    const V3* const spk = sst.p;
+    const vf sdelta = sst.delta;
+    odd = vm(odd | (go & ~gt(sdelta, zero)));  // no spacing: evaluate() locates all four there
     go = vm(go & ~odd);
     if (!go) continue;
-    const V3 sdirs[4] = {su, neg(su), sv, neg(sv)};
-    V3 spk[4];
     vi sstart[4];
-    for (int k = 0; k < 4; ++k) {
-      spk[k] = add(sp, scale(sdelta, sdirs[k]));
-      sstart[k] = blendi(vm(usedNear & in[k]), at.tet, sample[k].tet);
-    }
+    for (int k = 0; k < 4; ++k) sstart[k] = blendi(vm(sst.usedNear & in[k]), at.tet, sample[k].tet);
     const vf I0s = pel16::illumination(sp, at.grad, light, lanes);
     // The pair along the basis vector nearer to w first (a = 0: u, else v), its bound.
     const vm alongU = ge(vabs(dot(w, su)), vabs(dot(w, sv)));
@@ -1063,22 +1038,13 @@ uint32_t PelDetector::filter16(const FilterCase* fc, int n, const glm::vec3& eye
     const V3 sp = add(x, scale(mul(sign, d), w));
     const Located at = walk(r, sp, ldi(ct), vm(lanes & ~odd), odd, stats);
     vm go = vm(lanes & at.inside & ~odd);
-    V3 su, sv;
-    vm unusedNear;
-    stencilBasis(at.grad, nullptr, su, sv, unusedNear);
-    const vf sr = radiusAt(r, spec, at, go);
-    odd = vm(odd | (go & ~gt(sr, zero)));  // a zero-volume tet's spacing: placeStencil's
-    go = vm(go & ~odd);
-    const vf sdelta = mul(c(spec.alpha), sr);
-    const V3 sdirs[4] = {su, neg(su), sv, neg(sv)};
-    V3 spk[4];
-    vi starts[4];
-    vm groups[4];
-    for (int k = 0; k < 4; ++k) {
-      spk[k] = add(sp, scale(sdelta, sdirs[k]));
-      starts[k] = at.tet;
-      groups[k] = go;
-    }
+    const Placed sst = pel16::placeStencil(r, spec, at, sp, nullptr, go, odd);
+    const V3& su = sst.u;
+    const V3& sv = sst.v;
+    const V3* const spk = sst.p;
+    const vf sdelta = sst.delta;
+    const vi starts[4] = {at.tet, at.tet, at.tet, at.tet};
+    const vm groups[4] = {go, go, go, go};
     Located s[4];
     walkGroups<4>(r, spk, starts, groups, s, odd, stats);
     go = vm(go & ~odd);

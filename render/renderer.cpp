@@ -818,45 +818,8 @@ inline vi ldi(const int32_t* p) { return _mm512_load_si512(p); }
 inline void store(float* p, vf v) { _mm512_store_ps(p, v); }
 inline void storei(int32_t* p, vi v) { _mm512_store_si512(p, v); }
 
-// Four registers, each holding four lanes' rows of 4 words (lanes i, i + 4, i + 8, i + 12 in
-// its 128-bit quarters, i = 0-3), transposed: out[k] holds word k of lanes 0-15.
-inline void transposeRows(vf t0, vf t1, vf t2, vf t3, vf out[4]) {
-  const __m512d u0 = _mm512_castps_pd(_mm512_unpacklo_ps(t0, t1)), u1 = _mm512_castps_pd(_mm512_unpackhi_ps(t0, t1));
-  const __m512d u2 = _mm512_castps_pd(_mm512_unpacklo_ps(t2, t3)), u3 = _mm512_castps_pd(_mm512_unpackhi_ps(t2, t3));
-  out[0] = _mm512_castpd_ps(_mm512_unpacklo_pd(u0, u2));
-  out[1] = _mm512_castpd_ps(_mm512_unpackhi_pd(u0, u2));
-  out[2] = _mm512_castpd_ps(_mm512_unpacklo_pd(u1, u3));
-  out[3] = _mm512_castpd_ps(_mm512_unpackhi_pd(u1, u3));
-}
-// Lane i's 4 words at base + off[i] by one 16-byte load each, transposed (see pk8).
-inline void loadRows(const float* base, const int32_t off[kW], vf out[4]) {
-  auto quad = [&](int i) {
-    vf r = _mm512_castps128_ps512(_mm_loadu_ps(base + off[i]));
-    r = _mm512_insertf32x4(r, _mm_loadu_ps(base + off[i + 4]), 1);
-    r = _mm512_insertf32x4(r, _mm_loadu_ps(base + off[i + 8]), 2);
-    return _mm512_insertf32x4(r, _mm_loadu_ps(base + off[i + 12]), 3);
-  };
-  transposeRows(quad(0), quad(1), quad(2), quad(3), out);
-}
-// The same for 32-byte records: lo[k] word k, hi[k] word 4 + k of lane i's record.
-inline void loadRecords(const int32_t* base, const int32_t off[kW], vi lo[4], vi hi[4]) {
-  auto rec = [&](int i) { return _mm256_load_ps(reinterpret_cast<const float*>(base + off[i])); };
-  vf l[4], h[4], lw[4], hw[4];
-  for (int i = 0; i < 4; ++i) {
-    // Records i and i + 4 in one register, i + 8 and i + 12 in another; then their low
-    // halves (lanes i, i + 4, i + 8, i + 12 by quarter) and their high halves.
-    const vf a = _mm512_insertf32x8(_mm512_castps256_ps512(rec(i)), rec(i + 4), 1);
-    const vf b = _mm512_insertf32x8(_mm512_castps256_ps512(rec(i + 8)), rec(i + 12), 1);
-    l[i] = _mm512_shuffle_f32x4(a, b, _MM_SHUFFLE(2, 0, 2, 0));
-    h[i] = _mm512_shuffle_f32x4(a, b, _MM_SHUFFLE(3, 1, 3, 1));
-  }
-  transposeRows(l[0], l[1], l[2], l[3], lw);
-  transposeRows(h[0], h[1], h[2], h[3], hw);
-  for (int k = 0; k < 4; ++k) {
-    lo[k] = _mm512_castps_si512(lw[k]);
-    hi[k] = _mm512_castps_si512(hw[k]);
-  }
-}
+// The loads by rows and transposes (transposeRows, loadRows, loadRecords).
+#include "render/rows16.inc"
 inline vi loadWords(const int32_t* base, const int32_t off[kW]) {
   return _mm512_i32gather_epi32(_mm512_load_si512(off), base, 4);
 }
