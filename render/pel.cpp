@@ -487,11 +487,11 @@ bool PelDetector::vectorTestsAvailable() {
 }
 
 void PelDetector::evaluateAll(const PelQuery* q, size_t n, const glm::vec3& eye, const PelSpec& spec, PelStats& stats,
-                              PelHint* hint, PelResult* out, bool vectors) const {
+                              PelHint* hint, PelResult* out) const {
   // Fewer than 4 tests do not fill enough lanes to pay for a vector pass.
   constexpr size_t kFewest = 4;
   size_t i = 0;
-  if (vectors && vectorTestsAvailable() && spec.lights.empty() && !spec.exactStrength) {
+  if (vectorTestsAvailable() && spec.lights.empty() && !spec.exactStrength) {
     // The tests that pass wait for their stencil filter, which then runs 16 at a time too
     // (they are about 5 % of the tests: too few per batch of 16 to fill lanes).
     std::vector<FilterCase> filter;

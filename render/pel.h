@@ -119,9 +119,9 @@ class PelDetector {
   // same operations in the same order as evaluate(): the same results wherever the walks meet
   // the same tets. The hint is what differs: the tests of one batch all start their stencils'
   // walks from the hint as it was before the batch, and give it their stencils after it, in
-  // order. vectors false: one evaluate() after another (as the one-ray walk has them).
+  // order. Elsewhere one evaluate() after another, as the one-ray walk has them.
   void evaluateAll(const PelQuery* queries, size_t n, const glm::vec3& eye, const PelSpec& spec, PelStats& stats,
-                   PelHint* hint, PelResult* out, bool vectors = true) const;
+                   PelHint* hint, PelResult* out) const;
   // Whether evaluateAll can run tests in vector lanes on this CPU.
   static bool vectorTestsAvailable();
 
