@@ -310,48 +310,48 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
   // waiting take the rays back (the loop below).
   bool revive = false;
   auto fill = [&](int i) {
-   for (;;) {
-    // A ray whose test is done takes the tet it paused in again, from the surface on.
-    while (readyNext < ready.size()) {
-      pixel[i] = ready[readyNext++];
-      if (walkStep<kVolume, kIso, false, false>(walks(i), s, view, region, entry, outs(i), stats, nullptr)) {
-        if (!outs(i).paused) {
+    for (;;) {
+      // A ray whose test is done takes the tet it paused in again, from the surface on.
+      while (readyNext < ready.size()) {
+        pixel[i] = ready[readyNext++];
+        if (walkStep<kVolume, kIso, false, false>(walks(i), s, view, region, entry, outs(i), stats, nullptr)) {
+          if (!outs(i).paused) {
+            toLane(i);
+            return true;
+          }
+          park(i);
+        } else {
+          finish(i);
+        }
+      }
+      while (next < count) {
+        const int p = next++;
+        ++stats.rays;
+        const int x = x0 + p % tileW, y = y0 + p / tileW;
+        const float farthest = coverage.farthest(x, y);
+        if (farthest == -INFINITY) continue;  // no entry: the background render() filled in
+        pixel[i] = p;
+        walks(i) = Walk{};
+        outs(i) = PixelOut{};
+        outs(i).pelHint = &hint;
+        outs(i).pelWait = waitFor;
+        outs(i).canPause = pooled;
+        outs(i).farthestEntry = farthest;
+        const Ray ray = camera.ray(x + 0.5, y + 0.5);
+        const float back = startDistance(ray);
+        outs(i).entriesFrom(coverage, x, y);
+        if (beginWalk<kIso>(Ray{ray.origin - back * ray.direction, ray.direction}, back, entry, outs(i).firstFace,
+                            walks(i), stats)) {
           toLane(i);
           return true;
         }
-        park(i);
-      } else {
-        finish(i);
+        storePixel(p, outs(i));
       }
+      // No pixel left: the parked rays' tests now, so that lanes do not wait for them idle.
+      if (parked.empty()) return false;
+      runParked();
+      revive = true;
     }
-    while (next < count) {
-      const int p = next++;
-      ++stats.rays;
-      const int x = x0 + p % tileW, y = y0 + p / tileW;
-      const float farthest = coverage.farthest(x, y);
-      if (farthest == -INFINITY) continue;  // no entry: the background render() filled in
-      pixel[i] = p;
-      walks(i) = Walk{};
-      outs(i) = PixelOut{};
-      outs(i).pelHint = &hint;
-      outs(i).pelWait = waitFor;
-      outs(i).canPause = pooled;
-      outs(i).farthestEntry = farthest;
-      const Ray ray = camera.ray(x + 0.5, y + 0.5);
-      const float back = startDistance(ray);
-      outs(i).entriesFrom(coverage, x, y);
-      if (beginWalk<kIso>(Ray{ray.origin - back * ray.direction, ray.direction}, back, entry, outs(i).firstFace,
-                          walks(i), stats)) {
-        toLane(i);
-        return true;
-      }
-      storePixel(p, outs(i));
-    }
-    // No pixel left: the parked rays' tests now, so that lanes do not wait for them idle.
-    if (parked.empty()) return false;
-    runParked();
-    revive = true;
-   }
   };
 
   uint32_t live = 0;
