@@ -268,20 +268,24 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
   parked.clear();
   ready.clear();
   size_t readyNext = 0;
-  // The parked rays' tests, in the order they paused (runs of one isosurface together), 16 at
-  // a time (PelDetector::evaluateAll); each ray's colour as the test leaves it, and its line
-  // layers where the test was its first.
+  // The tests q[0, n), test k on isosurface isoOf(k), in runs of one isosurface, 16 at a
+  // time (PelDetector::evaluateAll).
+  auto runTests = [&](const PelQuery* q, size_t n, auto isoOf, PelResult* out) {
+    for (size_t a = 0, b = 0; a < n; a = b) {
+      const int iso = isoOf(a);
+      for (b = a + 1; b < n && isoOf(b) == iso;) ++b;
+      pel_.evaluateAll(q + a, b - a, view.eye, s.isosurfaces[size_t(iso)].pel, stats.pel, &hint, out + a);
+    }
+  };
+  // The parked rays' tests, in the order they paused; each ray's colour as the test leaves
+  // it, and its line layers where the test was its first.
   auto runParked = [&] {
     const size_t n = parked.size();
     parkedQueries.resize(n);
     parkedResults.resize(n);
     for (size_t k = 0; k < n; ++k) parkedQueries[k] = outOf[size_t(parked[k])].pausedQuery;
-    for (size_t a = 0, b = 0; a < n; a = b) {
-      const int iso = outOf[size_t(parked[a])].pausedIso;
-      for (b = a + 1; b < n && outOf[size_t(parked[b])].pausedIso == iso;) ++b;
-      pel_.evaluateAll(&parkedQueries[a], b - a, view.eye, s.isosurfaces[size_t(iso)].pel, stats.pel, &hint,
-                       &parkedResults[a]);
-    }
+    runTests(parkedQueries.data(), n, [&](size_t k) { return outOf[size_t(parked[k])].pausedIso; },
+             parkedResults.data());
     if (readyNext == ready.size()) {
       ready.clear();
       readyNext = 0;
@@ -611,17 +615,13 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
   }
   stats.cellSteps += vectorSteps;
   stats.packetSteps += vectorSteps;
-  // The tests that waited, in the order their rays met the surface (runs of one isosurface
-  // together), and their pixels: the colour with the line where it is one, and the line
-  // layers where the test was the ray's first (as writePixel has them).
+  // The tests that waited, in the order their rays met the surface, and their pixels: the
+  // colour with the line where it is one, and the line layers where the test was the ray's
+  // first (as writePixel has them).
   if (!wait.queries.empty()) {
     const size_t n = wait.queries.size();
     wait.results.resize(n);
-    for (size_t a = 0, b = 0; a < n; a = b) {
-      for (b = a + 1; b < n && wait.iso[b] == wait.iso[a];) ++b;
-      pel_.evaluateAll(&wait.queries[a], b - a, view.eye, s.isosurfaces[size_t(wait.iso[a])].pel, stats.pel, &hint,
-                       &wait.results[a]);
-    }
+    runTests(wait.queries.data(), n, [&](size_t k) { return wait.iso[k]; }, wait.results.data());
     for (size_t k = 0; k < n; ++k) {
       const PelResult& r = wait.results[k];
       const size_t i = wait.pixel[k];

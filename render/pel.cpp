@@ -536,33 +536,14 @@ namespace {
 // The scalar test's operations on 16 lanes: the same IEEE operations in the same order
 // (this file is built with -ffp-contract=off, so no FMA), so the same values lane by lane.
 namespace pel16 {
-using vf = __m512;
-using vi = __m512i;
-using vm = __mmask16;
-inline vf c(float f) { return _mm512_set1_ps(f); }
-inline vi ci(int i) { return _mm512_set1_epi32(i); }
-inline vf add(vf a, vf b) { return _mm512_add_ps(a, b); }
-inline vf sub(vf a, vf b) { return _mm512_sub_ps(a, b); }
-inline vf mul(vf a, vf b) { return _mm512_mul_ps(a, b); }
-inline vf div(vf a, vf b) { return _mm512_div_ps(a, b); }
+#include "render/lanes16.inc"
 inline vf vsqrt(vf a) { return _mm512_sqrt_ps(a); }
 inline vf vabs(vf a) { return _mm512_abs_ps(a); }
-inline vf neg(vf a) { return _mm512_xor_ps(a, c(-0.0f)); }
-inline vf blend(vm m, vf a, vf b) { return _mm512_mask_blend_ps(m, a, b); }  // b where m
-inline vi blendi(vm m, vi a, vi b) { return _mm512_mask_blend_epi32(m, a, b); }
-// std::max(a, b): (a < b) ? b : a.
-inline vf smax(vf a, vf b) { return _mm512_max_ps(b, a); }
-template <int kPred>
-inline vm cmp(vf a, vf b) { return _mm512_cmp_ps_mask(a, b, kPred); }
 inline vm lt(vf a, vf b) { return cmp<_CMP_LT_OQ>(a, b); }
 inline vm le(vf a, vf b) { return cmp<_CMP_LE_OQ>(a, b); }
 inline vm gt(vf a, vf b) { return cmp<_CMP_GT_OQ>(a, b); }
 inline vm ge(vf a, vf b) { return cmp<_CMP_GE_OQ>(a, b); }
 inline vm eq(vf a, vf b) { return cmp<_CMP_EQ_OQ>(a, b); }
-inline vm ieq(vi a, vi b) { return _mm512_cmpeq_epi32_mask(a, b); }
-inline vf ld(const float* p) { return _mm512_load_ps(p); }
-inline vi ldi(const int32_t* p) { return _mm512_load_si512(p); }
-inline void storei(int32_t* p, vi v) { _mm512_store_si512(p, v); }
 inline int count(vm m) { return __builtin_popcount(unsigned(m)); }
 
 // glm's vec3 operations, lane by lane.
@@ -583,9 +564,6 @@ inline V3 cross(const V3& a, const V3& b) {
 inline V3 normalize(const V3& a) { return scale(div(c(1.0f), vsqrt(dot(a, a))), a); }  // a * inversesqrt(dot)
 // sum_k d[k] * e[k] in the order sum_k d[k].x e[k].x, as glm has it (du * u + dv * v).
 inline V3 combine(vf du, const V3& u, vf dv, const V3& v) { return add(scale(du, u), scale(dv, v)); }
-
-// The 16-lane loads by rows and transposes (the packet walk's too).
-#include "render/rows16.inc"
 
 // What a location step reads (PelDetector::Records), as the lanes address it.
 struct Rec {

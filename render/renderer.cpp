@@ -775,32 +775,15 @@ inline vf pickPieces(const float* row, vi j, vm m) { return _mm256_and_ps(m, _mm
 namespace pk16 {
 namespace {
 constexpr int kW = 16;
-// Masks are mask registers, one bit per lane.
-using vf = __m512;
-using vi = __m512i;
-using vm = __mmask16;
-inline vf c(float f) { return _mm512_set1_ps(f); }
-inline vi ci(int i) { return _mm512_set1_epi32(i); }
-inline vf mul(vf a, vf b) { return _mm512_mul_ps(a, b); }
-inline vf add(vf a, vf b) { return _mm512_add_ps(a, b); }
-inline vf sub(vf a, vf b) { return _mm512_sub_ps(a, b); }
-inline vf div(vf a, vf b) { return _mm512_div_ps(a, b); }
+// The types and primitives shared with the line test's lanes, and the loads by rows and
+// transposes (transposeRows, loadRows, loadRecords). Masks are mask registers, one bit per lane.
+#include "render/lanes16.inc"
 inline vm land(vm a, vm b) { return vm(a & b); }
 inline vm lor(vm a, vm b) { return vm(a | b); }
 inline vm lxor(vm a, vm b) { return vm(a ^ b); }
 inline vm landnot(vm a, vm b) { return vm(a & ~b); }  // a and not b
 inline vm mnone() { return vm(0); }
-inline vf blend(vm m, vf a, vf b) { return _mm512_mask_blend_ps(m, a, b); }  // b where m
 inline vm mblend(vm m, vm a, vm b) { return vm((a & ~m) | (b & m)); }
-inline vi blendi(vm m, vi a, vi b) { return _mm512_mask_blend_epi32(m, a, b); }
-inline vf neg(vf a) { return _mm512_xor_ps(a, c(-0.0f)); }
-// std::max(a, b) and std::min(a, b) as the scalar code has them (see pk8).
-inline vf smax(vf a, vf b) { return _mm512_max_ps(b, a); }
-inline vf smin(vf a, vf b) { return _mm512_min_ps(b, a); }
-template <int kPred>
-inline vm cmp(vf a, vf b) { return _mm512_cmp_ps_mask(a, b, kPred); }
-inline vm ieq(vi a, vi b) { return _mm512_cmpeq_epi32_mask(a, b); }
-inline vm igt(vi a, vi b) { return _mm512_cmpgt_epi32_mask(a, b); }
 inline vm signs(vf a) { return _mm512_movepi32_mask(_mm512_castps_si512(a)); }
 inline unsigned bits(vm m) { return unsigned(m); }
 inline vm liveMask(uint32_t live) { return vm(live); }
@@ -813,13 +796,6 @@ inline vi isll(vi a) { return _mm512_slli_epi32(a, kBits); }
 template <int kBits>
 inline vi isrl(vi a) { return _mm512_srli_epi32(a, kBits); }
 inline vi isrlv(vi a, vi n) { return _mm512_srlv_epi32(a, n); }
-inline vf ld(const float* p) { return _mm512_load_ps(p); }
-inline vi ldi(const int32_t* p) { return _mm512_load_si512(p); }
-inline void store(float* p, vf v) { _mm512_store_ps(p, v); }
-inline void storei(int32_t* p, vi v) { _mm512_store_si512(p, v); }
-
-// The loads by rows and transposes (transposeRows, loadRows, loadRecords).
-#include "render/rows16.inc"
 inline vi loadWords(const int32_t* base, const int32_t off[kW]) {
   return _mm512_i32gather_epi32(_mm512_load_si512(off), base, 4);
 }

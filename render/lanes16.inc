@@ -1,9 +1,35 @@
-// Loads of 16 lanes' records by rows and transposes, for code compiled for AVX-512: the packet
-// walk's 16 lanes (renderer.cpp, pk16) and the line test's (pel.cpp, pel16). Included inside
-// each one's namespace, after <immintrin.h>, in a part compiled with AVX-512 enabled.
-//
-// Gathers are slow on the AMD cores this runs on (4 vpgatherdd of 8 lanes took 30-35 ns here,
-// 8 row loads and a transpose 16 ns): lane i's words by one load each, transposed.
+// The 16-lane primitives shared by code compiled for AVX-512: the packet walk's 16 lanes
+// (renderer.cpp, pk16) and the line test's (pel.cpp, pel16). Included inside each one's
+// namespace, after <immintrin.h>, in a part compiled with AVX-512 enabled. Floats (vf), ints
+// (vi) and masks (vm, one bit per lane); the IEEE operations one for one, so that code written
+// in them computes what the scalar code it mirrors does.
+using vf = __m512;
+using vi = __m512i;
+using vm = __mmask16;
+inline vf c(float f) { return _mm512_set1_ps(f); }
+inline vi ci(int i) { return _mm512_set1_epi32(i); }
+inline vf mul(vf a, vf b) { return _mm512_mul_ps(a, b); }
+inline vf add(vf a, vf b) { return _mm512_add_ps(a, b); }
+inline vf sub(vf a, vf b) { return _mm512_sub_ps(a, b); }
+inline vf div(vf a, vf b) { return _mm512_div_ps(a, b); }
+inline vf blend(vm m, vf a, vf b) { return _mm512_mask_blend_ps(m, a, b); }  // b where m
+inline vi blendi(vm m, vi a, vi b) { return _mm512_mask_blend_epi32(m, a, b); }
+inline vf neg(vf a) { return _mm512_xor_ps(a, c(-0.0f)); }
+// std::max(a, b) and std::min(a, b) as the scalar code has them: (a < b) ? b : a and (b < a) ? b : a.
+inline vf smax(vf a, vf b) { return _mm512_max_ps(b, a); }
+inline vf smin(vf a, vf b) { return _mm512_min_ps(b, a); }
+template <int kPred>
+inline vm cmp(vf a, vf b) { return _mm512_cmp_ps_mask(a, b, kPred); }
+inline vm ieq(vi a, vi b) { return _mm512_cmpeq_epi32_mask(a, b); }
+inline vm igt(vi a, vi b) { return _mm512_cmpgt_epi32_mask(a, b); }
+inline vf ld(const float* p) { return _mm512_load_ps(p); }
+inline vi ldi(const int32_t* p) { return _mm512_load_si512(p); }
+inline void store(float* p, vf v) { _mm512_store_ps(p, v); }
+inline void storei(int32_t* p, vi v) { _mm512_store_si512(p, v); }
+
+// Loads of 16 lanes' records by rows and transposes. Gathers are slow on the AMD cores this
+// runs on (4 vpgatherdd of 8 lanes took 30-35 ns here, 8 row loads and a transpose 16 ns):
+// lane i's words by one load each, transposed.
 
 // Four registers, each holding four lanes' rows of 4 words (lanes i, i + 4, i + 8, i + 12 in
 // its 128-bit quarters, i = 0-3), transposed: out[k] holds word k of lanes 0-15.
