@@ -275,7 +275,7 @@ bool Renderer::isoHit(const RenderSettings& s, const View& view, const IsoHit& h
       acc = without;
     } else if (out.pelWait && out.canPause) {
       // The ray goes on past the surface, differently with the line: it pauses here until
-      // the test is done (the packet walk parks it and runs such tests 16 at a time).
+      // the test is done (the packet walk parks it and runs such tests at the tile's end).
       out.paused = true;
       out.pausedQuery = query;
       out.pausedIso = h.iso;

@@ -81,8 +81,8 @@ struct RenderSettings {
   // (PelDetector::evaluateAll): a test at a hit that ends its ray (the surface, with or
   // without the line, reaches early termination) waits for the end of its tile, its pixel
   // written without the line and patched where the test finds one; at a surface the ray goes
-  // on past, the ray pauses (it is parked, its lane takes another pixel) until 16 such tests
-  // have gathered, and goes on from the hit once its test is done. The same frames but where
+  // on past, the ray pauses (it is parked, its lane takes another pixel) until the tile's
+  // pixels run out, and goes on from the hit once its test is done. The same frames but where
   // the hint's starts (PelHint) meet other tets. Off: each test where its ray meets the surface.
   bool pelBatch = true;
   // The Frame's layers besides the colour: depth, normal and isoId of the first isosurface
