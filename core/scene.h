@@ -151,7 +151,7 @@ struct RenderDesc {
   float earlyTermination = 0.99f;
   bool volume = true;  // direct volume rendering on/off (isosurfaces only when off)
   RenderStyle style = RenderStyle::Shaded;
-  int tileSize = 16;
+  int tileSize = 8;  // 8x8: 2-3 % faster frames than 16x16 (docs/performance.md item 36)
   int maxSteps = 1 << 20;  // per ray: a bug becomes a diagnostic, not a hang
   bool skipEmpty = true;   // jump over tets that add nothing (Renderer: empty-space skipping)
   int skipMargin = 0;      // layers of those tets next to the others walked anyway

@@ -52,7 +52,7 @@ struct RenderSettings {
   ShadingDesc shading;
   glm::vec4 background{1.0f};
   float earlyTermination = 0.99f;
-  int tileSize = 16;
+  int tileSize = 8;
   int maxSteps = 1 << 20;
   bool skipEmpty = true;  // empty-space skipping (Renderer::WalkRegion)
   int skipMargin = 0;     // layers of skippable tets walked anyway around the walked ones

@@ -215,7 +215,7 @@ TEST(SceneParse, EmptyObjectGivesTheDefaults) {
   EXPECT_EQ(s.render.tableSize, 512);
   EXPECT_EQ(s.render.earlyTermination, 0.99f);
   EXPECT_TRUE(s.render.volume);
-  EXPECT_EQ(s.render.tileSize, 16);
+  EXPECT_EQ(s.render.tileSize, 8);
   EXPECT_EQ(s.render.maxSteps, 1 << 20);
   EXPECT_EQ(s.output.file, "");
   EXPECT_EQ(sceneToJson(s), sceneToJson(d));
