@@ -78,8 +78,8 @@ struct PelResult {
 // away, mostly, instead of the stencil spacing from the hit's tet). One per tile, filled in
 // the tile's fixed order of evaluations: the result never depends on the thread count.
 struct PelHint {
-  // 16: a batch of vector tests (PelDetector::evaluateAll) reads the one before it, about a
-  // tile row of hits.
+  // 16: a batch of vector tests (PelDetector::evaluateAll) reads the one before it, the 16
+  // hits tested just before (two rows of an 8x8 tile's pixels, where each ray has one).
   static constexpr int kSlots = 16;
   int used = 0, next = 0;
   float cx[kSlots] = {}, cy[kSlots] = {}, cz[kSlots] = {};  // the centres, coordinate by coordinate
