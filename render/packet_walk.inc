@@ -151,8 +151,11 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
   const int isoCount = kIso ? static_cast<int>(s.isosurfaces.size()) : 0;
   int pixel[N];
   // Rays pause only at translucent surfaces with lines (in the lines style the surface is an
-  // opaque occluder).
-  const bool pooled = kIso && s.pelBatch && s.style != RenderStyle::Lines &&
+  // opaque occluder), and only in tiles of at most 64x64 pixels: the per-pixel walks and
+  // outputs take 424 bytes a pixel (1.7 MB a thread at 64x64), so a larger tile runs those
+  // tests in place.
+  constexpr int kMostPooled = 64 * 64;
+  const bool pooled = kIso && s.pelBatch && s.style != RenderStyle::Lines && count <= kMostPooled &&
                       std::any_of(s.isosurfaces.begin(), s.isosurfaces.end(),
                                   [](const IsoSpec& i) { return i.pel.enabled && i.opacity < 1.0f; });
   if (pooled && walkOf.size() < size_t(count)) {

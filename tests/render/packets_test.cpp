@@ -253,6 +253,11 @@ TEST(Packets, SameFrameWithIsosurfacesAndLines) {
                                                 "lines, translucent surfaces, rays paused for their tests");
   EXPECT_GT(paused.pel.lines, 100u);
   EXPECT_GT(paused.pel.evaluations, batched.pel.evaluations);
+  // Tiles above 64x64 pixels keep no per-pixel walks: their rays do not pause, the tests run
+  // where they meet the surfaces.
+  RenderSettings big = lines;
+  big.tileSize = 80;
+  expectSameBits(*fx.renderer, near, big, &RenderSettings::pelBatch, "lines, translucent surfaces, 80x80 tiles");
 }
 
 // A renderer's PreIntegrator replaced between frames (as a sweep replaces it for a new TF):
