@@ -310,7 +310,7 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
     parked.clear();
   };
   // The parked tests run once the tile's pixels run out (fill), all at once: with a run
-  // every 16 parked, walking and testing took turns, and the lines cost 1.3-1.5x as much.
+  // every 16 parked, walking and testing took turns, and the lines cost 1.3-1.6x as much.
   auto park = [&](int i) { parked.push_back(pixel[i]); };
   // Set when parked rays' tests ran because lanes ran out of pixels: the lanes that died
   // waiting take the rays back (the loop below).
