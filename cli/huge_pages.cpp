@@ -4,7 +4,8 @@
 // the kernel's THP mode is "madvise" (as on the machine of docs/performance.md) only advised
 // memory gets huge pages, and there the first touch of a 4 KB page costs about 11 us: 64 MB
 // took 177-183 ms to fill the first time, 7-9 ms in huge pages. In mode "always" the advice
-// changes nothing, in "never" it is ignored.
+// changes nothing, in "never" it is ignored. The aligned forms (types aligned beyond 16
+// bytes) get the same blocks.
 //
 // While keepFreedBlocks(true) holds, a big block freed is kept (up to kKeptBlocks of them,
 // kKeptBytes in all) for the next request of the same rounded size, so that a frame's layers
@@ -12,8 +13,10 @@
 // page zeroed at a time) again.
 // Every block is malloc's (aligned_alloc), so free releases it whoever frees it. Not under
 // AddressSanitizer or ThreadSanitizer, which bring their own operator new.
+#include <malloc.h>
 #include <sys/mman.h>
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -138,6 +141,39 @@ void release(void* p, std::size_t n) noexcept {
   std::free(p);
 }
 
+// The same for a type aligned beyond what malloc gives (alignas(32) in WalkCell, the walk's
+// records: 48 MB of them for torus64, which without these came in 4 kB pages): a big block
+// is 2 MB-aligned already.
+void* allocateAligned(std::size_t n, std::size_t align) noexcept {
+  if (n >= kHugeFrom && align <= kHugePage) return allocate(n);
+  if (n > SIZE_MAX - align) return nullptr;
+  return std::aligned_alloc(align, (std::max<std::size_t>(n, 1) + align - 1) & ~(align - 1));
+}
+
+void* allocateAlignedOrThrow(std::size_t n, std::size_t align) {
+  for (;;) {
+    if (void* p = allocateAligned(n, align)) return p;
+    std::new_handler handler = std::get_new_handler();
+    if (!handler) throw std::bad_alloc();
+    handler();
+  }
+}
+
+void* allocateAlignedOrNull(std::size_t n, std::size_t align) noexcept {
+  try {
+    return allocateAlignedOrThrow(n, align);
+  } catch (...) {
+    return nullptr;
+  }
+}
+
+void releaseAligned(void* p, std::size_t n, std::size_t align) noexcept {
+  if (align <= kHugePage)
+    release(p, n);
+  else
+    std::free(p);
+}
+
 }  // namespace
 
 void* operator new(std::size_t n) { return allocateOrThrow(n); }
@@ -151,11 +187,40 @@ void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
 void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t n) noexcept { release(p, n); }
 void operator delete[](void* p, std::size_t n) noexcept { release(p, n); }
+void* operator new(std::size_t n, std::align_val_t a) { return allocateAlignedOrThrow(n, std::size_t(a)); }
+void* operator new[](std::size_t n, std::align_val_t a) { return allocateAlignedOrThrow(n, std::size_t(a)); }
+void* operator new(std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
+  return allocateAlignedOrNull(n, std::size_t(a));
+}
+void* operator new[](std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
+  return allocateAlignedOrNull(n, std::size_t(a));
+}
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t n, std::align_val_t a) noexcept { releaseAligned(p, n, std::size_t(a)); }
+void operator delete[](void* p, std::size_t n, std::align_val_t a) noexcept { releaseAligned(p, n, std::size_t(a)); }
 
 void photic::keepFreedBlocks(bool on) { kept.setOn(on); }
+
+// The blocks below kHugeFrom from malloc's heaps, not each in its own mapping, and freed heap
+// memory kept up to kKeptBytes: glibc's default maps blocks from 128 kB (a threshold it raises
+// as mapped blocks are freed) and returns the pages of each when it is freed, so that the
+// next block of that size is faulted in again, 4 kB at a time (about 9 us a page on the machine
+// of docs/performance.md). A loader's buffers and a frame's rasters are such blocks: opening
+// the torso's .vtu and rendering it took 6,400 page faults, 3,800 with this (docs/performance.md
+// item 37). Blocks of kHugeFrom and more are still mapped (the threshold is below them), and
+// prepareScene's malloc_trim still returns what loading freed. Not under the sanitizers,
+// whose allocators ignore malloc's settings.
+void photic::tuneMalloc() {
+  mallopt(M_MMAP_THRESHOLD, int(kHugeFrom - 1));
+  mallopt(M_TRIM_THRESHOLD, int(kKeptBytes));
+}
 
 #else
 
 void photic::keepFreedBlocks(bool) {}
+void photic::tuneMalloc() {}
 
 #endif

@@ -10,4 +10,8 @@ namespace photic {
 // serve the next frame's. Turning it off frees the blocks kept.
 void keepFreedBlocks(bool on);
 
+// malloc's thresholds for the blocks below those (cli/huge_pages.cpp): called first thing in
+// main.
+void tuneMalloc();
+
 }  // namespace photic

@@ -5,10 +5,12 @@
 #include <exception>
 
 #include "cli/commands.h"
+#include "cli/huge_pages.h"
 #include "core/error.h"
 #include "core/version.h"
 
 int main(int argc, char** argv) {
+  photic::tuneMalloc();
   CLI::App app{"photic: illustrative volume rendering of tetrahedral meshes"};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("photic ") + PHOTIC_VERSION);

@@ -168,7 +168,6 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
   const auto walks = [&](int i) -> Walk& { return pooled ? walkOf[size_t(pixel[i])] : laneWalks[i]; };
   const auto outs = [&](int i) -> PixelOut& { return pooled ? outOf[size_t(pixel[i])] : laneOuts[i]; };
   int next = 0;
-  int firstCap = -1;  // the tile's first pixel (in pixel order) stopped by the step cap
   // The TF's pieces (PacketPieces): a row per piece, and field by field for the permutes.
   const PieceRow* const pieceTable = packetPieces.table.data();
   const size_t pieces = packetPieces.table.size();
@@ -179,15 +178,7 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
 
   auto storePixel = [&](int p, const PixelOut& out) {
     const int x = x0 + p % tileW, y = y0 + p / tileW;
-    if (out.stepCap) {
-      ++stats.stepCapRays;
-      if (firstCap < 0 || p < firstCap) {
-        firstCap = p;
-        stats.firstStepCapX = x;
-        stats.firstStepCapY = y;
-        stats.firstStepCapTet = out.stepCapTet;
-      }
-    }
+    if (out.stepCap) stats.noteStepCap(x, y, out.stepCapTet);
     writePixel(frame, size_t(y) * size_t(frame.width) + size_t(x), out, bg);
   };
   // Lane i's TF piece, looked up from the scalar sIn when not known (-1), and its record.

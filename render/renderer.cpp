@@ -11,6 +11,7 @@
 #endif
 
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
 
@@ -49,13 +50,21 @@ void RenderStats::add(const RenderStats& o) {
   ambiguousExits += o.ambiguousExits;
   earlyTerminated += o.earlyTerminated;
   packetSteps += o.packetSteps;
-  if (o.stepCapRays && !stepCapRays) {
-    firstStepCapX = o.firstStepCapX;
-    firstStepCapY = o.firstStepCapY;
-    firstStepCapTet = o.firstStepCapTet;
+  if (o.stepCapRays) {
+    const uint64_t n = stepCapRays;
+    noteStepCap(o.firstStepCapX, o.firstStepCapY, o.firstStepCapTet);
+    stepCapRays = n + o.stepCapRays;
   }
-  stepCapRays += o.stepCapRays;
   pel.add(o.pel);
+}
+
+void RenderStats::noteStepCap(int x, int y, uint32_t tet) {
+  if (!stepCapRays || y < firstStepCapY || (y == firstStepCapY && x < firstStepCapX)) {
+    firstStepCapX = x;
+    firstStepCapY = y;
+    firstStepCapTet = tet;
+  }
+  ++stepCapRays;
 }
 
 struct Renderer::PixelOut {
@@ -926,7 +935,11 @@ Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStat
   const View view = makeView(camera);
   const int tile = std::max(1, s.tileSize);
   const int tilesX = (W + tile - 1) / tile, tilesY = (H + tile - 1) / tile;
-  std::vector<RenderStats> tileStats(size_t(tilesX) * tilesY);
+  // The counts per thread, not per tile: a 1024x1024 frame's 16 k tiles of 8x8 took 2.6 MB of
+  // them, and a fresh process's first frame faulted those pages in (650 faults, 5-7 ms of a
+  // 70 ms frame on the torso). The sums and the first step-capped ray do not depend on which
+  // thread counted what.
+  tbb::enumerable_thread_specific<RenderStats> threadStats;
   const int totalTiles = tilesX * tilesY;
   std::atomic<int> tilesDone{0};
   std::atomic_flag reporting = ATOMIC_FLAG_INIT;
@@ -934,7 +947,7 @@ Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStat
   const std::shared_ptr<const PacketPieces> pieces = packets ? packetPieces() : nullptr;
   tbb::parallel_for(tbb::blocked_range<int>(0, totalTiles, 1), [&](const tbb::blocked_range<int>& r) {
     for (int ti = r.begin(); ti != r.end(); ++ti) {
-      RenderStats& st = tileStats[size_t(ti)];
+      RenderStats& st = threadStats.local();
       const int x0 = (ti % tilesX) * tile, y0 = (ti / tilesX) * tile;
       PelHint hint;
       const int x1 = std::min(W, x0 + tile), y1 = std::min(H, y0 + tile);
@@ -969,14 +982,7 @@ Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStat
           float back = startDistance(ray);
           Ray walk{ray.origin - back * ray.direction, ray.direction};
           dispatch(walk, back, s, view, region.get(), out, st, nullptr);
-          if (out.stepCap) {
-            if (!st.stepCapRays) {
-              st.firstStepCapX = x;
-              st.firstStepCapY = y;
-              st.firstStepCapTet = out.stepCapTet;
-            }
-            ++st.stepCapRays;
-          }
+          if (out.stepCap) st.noteStepCap(x, y, out.stepCapTet);
           writePixel(frame, size_t(y) * W + x, out, bg);
         }
       }
@@ -987,7 +993,7 @@ Frame Renderer::render(const Camera& camera, const RenderSettings& s, RenderStat
       }
     }
   });
-  for (const RenderStats& t : tileStats) stats.add(t);
+  for (const RenderStats& t : threadStats) stats.add(t);
   stats.packetWidth = packets;
   stats.seconds += timer.seconds();
   return frame;

@@ -110,10 +110,14 @@ struct RenderStats {
   uint64_t packetSteps = 0;      // of cellSteps, those the vector walk took (the rest: one ray at a time)
   int packetWidth = 0;           // its lanes (8 or 16; 0: no packet walk)
   PelStats pel;                  // photic extremum line work
+  // The step-capped ray first in row order (smallest y, then x): the same whatever the
+  // threads and tiles.
   int firstStepCapX = -1, firstStepCapY = -1;
   uint32_t firstStepCapTet = kBoundary;
   double seconds = 0;
   void add(const RenderStats& o);
+  // One more step-capped ray: counted, and kept as the first if it comes before it in row order.
+  void noteStepCap(int x, int y, uint32_t tet);
 };
 
 // Per pixel: colour over the background, and the first isosurface hit.

@@ -114,4 +114,38 @@ TEST(HugePages, RequestsThatCannotBeMetThrow) {
   ::operator delete(p);
 }
 
+// Types aligned beyond malloc's (WalkCell is alignas(32)) come by the aligned operator new:
+// their big blocks are the same 2 MB-aligned ones, kept while keepFreedBlocks(true) holds;
+// small ones have the alignment asked for, and so do big ones aligned beyond 2 MB.
+TEST(HugePages, AlignedTypesGetTheSameBlocks) {
+  PHOTIC_SKIP_UNDER_SANITIZERS();
+  struct alignas(32) Cell {
+    unsigned word[8];
+  };
+  std::vector<Cell> cells(200000);  // 6.4 MB
+  EXPECT_EQ(reinterpret_cast<uintptr_t>(cells.data()) % (2 * kMB), 0u);
+  photic::keepFreedBlocks(false);
+  photic::keepFreedBlocks(true);
+  const std::align_val_t a32{32};
+  void* p = ::operator new(6 * kMB, a32);
+  EXPECT_EQ(reinterpret_cast<uintptr_t>(p) % (2 * kMB), 0u);
+  ::operator delete(p, 6 * kMB, a32);
+  void* q = ::operator new(6 * kMB);  // the same rounded size: the kept block
+  EXPECT_EQ(q, p);
+  ::operator delete(q, 6 * kMB);
+  photic::keepFreedBlocks(false);
+  for (size_t align : {size_t(32), size_t(64), size_t(4096)})
+    for (size_t n : {size_t(1), size_t(100), size_t(3) * kMB}) {
+      void* r = ::operator new(n, std::align_val_t(align));
+      EXPECT_EQ(reinterpret_cast<uintptr_t>(r) % align, 0u) << n << " aligned to " << align;
+      std::memset(r, 0x3C, n);
+      ::operator delete(r, n, std::align_val_t(align));
+    }
+  void* big = ::operator new(5 * kMB, std::align_val_t(4 * kMB));
+  EXPECT_EQ(reinterpret_cast<uintptr_t>(big) % (4 * kMB), 0u);
+  ::operator delete(big, std::align_val_t(4 * kMB));
+  EXPECT_THROW(static_cast<void>(::operator new(SIZE_MAX / 2, a32)), std::bad_alloc);
+  EXPECT_EQ(::operator new(SIZE_MAX / 2, a32, std::nothrow), nullptr);
+}
+
 }  // namespace

@@ -121,6 +121,47 @@ TEST(Renderer, OutputIndependentOfThreadCount) {
 }
 
 
+// The counts are kept per thread (not per tile): their sums, and the step-capped ray the
+// stats name first (the first in row order), are the same whatever the threads, the tiles
+// and the walk. A cap of a few steps stops most rays.
+TEST(Renderer, StatsIndependentOfThreadsAndTiles) {
+  RenderFixture fx(test::gridMesh(10, GridSplit::Five, "d", [](const glm::dvec3& p) { return p.x + 2.0 * p.y; }),
+                   constantTf(0.5f));
+  Camera cam = test::lookAt({1.3, -1.7, 1.1}, 61, 47, 35.0);
+  RenderSettings base = dvrOnly();
+  base.maxSteps = 6;
+  // The reference: one tile, one thread, one ray at a time, rows in order.
+  RenderSettings one = base;
+  one.tileSize = 64;
+  one.packets = false;
+  RenderStats ref;
+  {
+    tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 1);
+    fx.renderer->render(cam, one, ref);
+  }
+  ASSERT_GT(ref.stepCapRays, 100u);
+  ASSERT_LT(ref.stepCapRays, ref.raysInMesh);  // some rays finish within the cap
+  for (bool packets : {false, true})
+    for (int tile : {3, 8, 16})
+      for (int threads : {1, 2, 8}) {
+        tbb::global_control gc(tbb::global_control::max_allowed_parallelism, threads);
+        RenderSettings s = base;
+        s.packets = packets;
+        s.tileSize = tile;
+        RenderStats st;
+        fx.renderer->render(cam, s, st);
+        const std::string what = "packets " + std::to_string(packets) + ", tile " + std::to_string(tile) + ", " +
+                                 std::to_string(threads) + " threads";
+        EXPECT_EQ(st.rays, ref.rays) << what;
+        EXPECT_EQ(st.raysInMesh, ref.raysInMesh) << what;
+        EXPECT_EQ(st.cellSteps, ref.cellSteps) << what;
+        EXPECT_EQ(st.stepCapRays, ref.stepCapRays) << what;
+        EXPECT_EQ(st.firstStepCapX, ref.firstStepCapX) << what;
+        EXPECT_EQ(st.firstStepCapY, ref.firstStepCapY) << what;
+        EXPECT_EQ(st.firstStepCapTet, ref.firstStepCapTet) << what;
+      }
+}
+
 TEST(Renderer, WithoutHitLayersTheSameColours) {
   // RenderSettings::hitLayers off (outputs that store the colour only): the same colours, bit
   // for bit, in both walks, and no other layer; with lines on too.
