@@ -1,6 +1,6 @@
 #pragma once
-// The photic executable's allocation of big blocks in transparent huge pages, and the freed
-// ones it keeps for reuse (cli/huge_pages.cpp).
+// The photic executable's allocation of big blocks in transparent huge pages (aligned types
+// too), the freed ones it keeps for reuse, and malloc's thresholds (cli/huge_pages.cpp).
 
 namespace photic {
 

@@ -1,8 +1,8 @@
 // cli/huge_pages.cpp, the photic executable's operator new and delete, in a test binary of
 // its own (it replaces them for the whole program): big blocks 2 MB-aligned, freed ones kept
 // for the next request of the same rounded size only while keepFreedBlocks(true) holds, at
-// most 16 of them and 128 MB in all, the oldest given back first; requests that cannot be
-// met still throw std::bad_alloc.
+// most 16 of them and 128 MB in all, the oldest given back first; the aligned forms give the
+// same blocks; requests that cannot be met still throw std::bad_alloc.
 #include <gtest/gtest.h>
 
 #include <algorithm>
