@@ -7,6 +7,7 @@
 
 #include <cstdio>
 #include <nlohmann/json.hpp>
+#include <tbb/task_group.h>
 
 #include "core/error.h"
 #include "core/file_io.h"
@@ -99,13 +100,31 @@ std::unique_ptr<PreparedScene> prepareScene(const SceneDesc& scene) {
   keepFreedBlocks(false);
   auto p = std::make_unique<PreparedScene>();
   Timer all, stage;
-  p->mesh = loadMesh(scene.mesh);
-  p->field = p->mesh.fieldIndex(scene.mesh.field);
+  // The Psi table (about 70 ms of CPU at the default size, whatever the mesh) while the mesh
+  // loads, whose parser leaves the other cores idle for most of its time (docs/performance.md
+  // item 38); makeTable below finds it made.
+  std::shared_ptr<const std::vector<float>> psi;
+  tbb::task_group psiTask;
+  // (A size the PreIntegrator rejects is left to it, for its error.)
+  if (scene.render.tableSize >= 2)
+    psiTask.run([&psi, n = scene.render.tableSize] { psi = PreIntegrator::psiTableOfSize(n); });
+  try {
+    p->mesh = loadMesh(scene.mesh);
+    p->field = p->mesh.fieldIndex(scene.mesh.field);
+  } catch (...) {
+    // The task refers to psi: not left running. The load's error is the one to report.
+    try {
+      psiTask.wait();
+    } catch (...) {
+    }
+    throw;
+  }
   p->times.load = stage.seconds();
   stage.reset();
   p->gradients = computeGradients(p->mesh, p->field);
   p->times.gradients = stage.seconds();
   stage.reset();
+  psiTask.wait();
   p->pre = makeTable(scene, *p);
   p->tableKey = tableKey(scene);
   p->times.table = stage.seconds();

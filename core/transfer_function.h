@@ -94,6 +94,11 @@ class PreIntegrator {
   const Piece& piece(int i) const { return pieces_[size_t(i)]; }
   int pieceCount() const { return static_cast<int>(pieces_.size()); }
 
+  // The Psi table of size n (psi_ below), shared by every PreIntegrator of that size while
+  // one of them, or a holder of what this returns, keeps it: a scene's preparation computes
+  // it while the mesh loads (it does not depend on the mesh or the TF).
+  static std::shared_ptr<const std::vector<float>> psiTableOfSize(int n);
+
  private:
   template <bool kExact>
   glm::vec4 integrate(float sf, float sb, float length) const;
@@ -115,7 +120,6 @@ class PreIntegrator {
   // from frame to frame builds a PreIntegrator per frame); psiData_ is its first element.
   std::shared_ptr<const std::vector<float>> psi_;
   const float* psiData_ = nullptr;
-  static std::shared_ptr<const std::vector<float>> psiTableOfSize(int n);
   // Control-point search in O(1): bucket k of kBuckets uniform buckets over [v0, v_last]
   // holds the index of the first point above the bucket's start.
   // Index of the first control point above s.

@@ -123,7 +123,7 @@ TEST(Renderer, OutputIndependentOfThreadCount) {
 
 // The counts are kept per thread (not per tile): their sums, and the step-capped ray the
 // stats name first (the first in row order), are the same whatever the threads, the tiles
-// and the walk. A cap of a few steps stops most rays.
+// and the walk. A cap of 6 steps stops many of the rays.
 TEST(Renderer, StatsIndependentOfThreadsAndTiles) {
   RenderFixture fx(test::gridMesh(10, GridSplit::Five, "d", [](const glm::dvec3& p) { return p.x + 2.0 * p.y; }),
                    constantTf(0.5f));
