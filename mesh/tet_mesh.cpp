@@ -1,7 +1,9 @@
 #include "mesh/tet_mesh.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <memory>
 #include <numeric>
 
 #include <tbb/parallel_for.h>
@@ -205,21 +207,48 @@ TetMesh TetMesh::build(RawMesh raw) {
   }
   mesh.times.validate = timer.seconds();
 
-  // Face adjacency by sorting face keys.
+  // Face adjacency by sorting face keys: by their smallest vertex (a counting sort), then each
+  // vertex's faces (about 20) by the rest. The order is FaceRecord's, as one sort of all of
+  // them would give (the keys are unique: the code differs), whatever order the threads
+  // place a vertex's faces in; 1.7-2.9x faster than tbb::parallel_sort of them all on the
+  // meshes of docs/performance.md (item 39).
   timer.reset();
+  const auto faceOf = [&mesh](size_t t, uint32_t i) {
+    const auto& fv = kFaceVertices[i];
+    uint32_t a = mesh.tets[t][fv[0]], b = mesh.tets[t][fv[1]], c = mesh.tets[t][fv[2]];
+    if (a > b) std::swap(a, b);
+    if (b > c) std::swap(b, c);
+    if (a > b) std::swap(a, b);
+    return FaceRecord{{a, b, c}, faceCode(static_cast<uint32_t>(t), i)};
+  };
+  // Per vertex, where its faces start (its count first); 4 * kMaxTets faces fit 32 bits.
+  std::unique_ptr<std::atomic<uint32_t>[]> cursor(new std::atomic<uint32_t>[n + 1]);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n + 1, 65536), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t v = r.begin(); v != r.end(); ++v) cursor[v].store(0, std::memory_order_relaxed);
+  });
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, kept, 4096), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t t = r.begin(); t != r.end(); ++t)
+      for (uint32_t i = 0; i < 4; ++i) cursor[size_t(faceOf(t, i).v[0]) + 1].fetch_add(1, std::memory_order_relaxed);
+  });
+  std::vector<uint32_t> faceStart(n + 1, 0);
+  for (size_t v = 0; v < n; ++v) {
+    faceStart[v + 1] = faceStart[v] + cursor[v + 1].load(std::memory_order_relaxed);
+    cursor[v].store(faceStart[v], std::memory_order_relaxed);
+  }
   std::vector<FaceRecord> faces(4 * kept);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, kept, 4096), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t t = r.begin(); t != r.end(); ++t)
       for (uint32_t i = 0; i < 4; ++i) {
-        const auto& fv = kFaceVertices[i];
-        uint32_t a = mesh.tets[t][fv[0]], b = mesh.tets[t][fv[1]], c = mesh.tets[t][fv[2]];
-        if (a > b) std::swap(a, b);
-        if (b > c) std::swap(b, c);
-        if (a > b) std::swap(a, b);
-        faces[4 * t + i] = FaceRecord{{a, b, c}, faceCode(static_cast<uint32_t>(t), i)};
+        const FaceRecord f = faceOf(t, i);
+        faces[cursor[f.v[0]].fetch_add(1, std::memory_order_relaxed)] = f;
       }
   });
-  tbb::parallel_sort(faces.begin(), faces.end());
+  cursor.reset();
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1024), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t v = r.begin(); v != r.end(); ++v)
+      std::sort(faces.begin() + faceStart[v], faces.begin() + faceStart[v + 1]);
+  });
+  std::vector<uint32_t>().swap(faceStart);
   mesh.neighbors.assign(4 * kept, kBoundary);
   auto faceOrientation = [&](uint32_t code) {
     const auto& fv = kFaceVertices[codeFace(code)];
