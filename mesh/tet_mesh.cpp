@@ -1,13 +1,13 @@
 #include "mesh/tet_mesh.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <memory>
 #include <numeric>
 
 #include <tbb/parallel_for.h>
-#include <tbb/parallel_sort.h>
 
 #include "core/error.h"
 #include "core/timer.h"
@@ -51,6 +51,39 @@ struct UnionFind {
 };
 
 double det3(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c) { return glm::dot(a, glm::cross(b, c)); }
+
+// The items that produce(i, emit) emits (emit(item), any number of times) for i in [0, count),
+// sorted by operator<, whose first field is vertexOf(item) < n: a counting sort by that
+// vertex (counts and places by atomic cursors, in parallel), then each vertex's items (a
+// few tens) by std::sort. The order is one sort's of them all where no two items are equal,
+// whatever order the threads place a vertex's items in; 1.7-2.9x faster than
+// tbb::parallel_sort on the meshes of docs/performance.md (item 39). At most 2^32 - 1 items.
+template <typename T, typename Produce, typename VertexOf>
+std::vector<T> sortedByVertex(size_t count, size_t n, const Produce& produce, const VertexOf& vertexOf) {
+  std::unique_ptr<std::atomic<uint32_t>[]> cursor(new std::atomic<uint32_t>[n + 1]);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n + 1, 65536), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t v = r.begin(); v != r.end(); ++v) cursor[v].store(0, std::memory_order_relaxed);
+  });
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, count, 4096), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i != r.end(); ++i)
+      produce(i, [&](const T& x) { cursor[size_t(vertexOf(x)) + 1].fetch_add(1, std::memory_order_relaxed); });
+  });
+  std::vector<uint32_t> start(n + 1, 0);
+  for (size_t v = 0; v < n; ++v) {
+    start[v + 1] = start[v] + cursor[v + 1].load(std::memory_order_relaxed);
+    cursor[v].store(start[v], std::memory_order_relaxed);
+  }
+  std::vector<T> out(start[n]);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, count, 4096), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i != r.end(); ++i)
+      produce(i, [&](const T& x) { out[cursor[vertexOf(x)].fetch_add(1, std::memory_order_relaxed)] = x; });
+  });
+  cursor.reset();
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1024), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t v = r.begin(); v != r.end(); ++v) std::sort(out.begin() + start[v], out.begin() + start[v + 1]);
+  });
+  return out;
+}
 
 }  // namespace
 
@@ -137,16 +170,16 @@ TetMesh TetMesh::build(RawMesh raw) {
   });
 
   // Duplicate tets: the same four vertices, in any order.
-  std::vector<std::array<uint32_t, 5>> keys;
-  keys.reserve(m);
-  for (size_t t = 0; t < m; ++t) {
-    if (flags[t] & 8) continue;
-    std::array<uint32_t, 5> k{raw.tets[4 * t], raw.tets[4 * t + 1], raw.tets[4 * t + 2], raw.tets[4 * t + 3],
-                              static_cast<uint32_t>(t)};
-    std::sort(k.begin(), k.begin() + 4);
-    keys.push_back(k);
-  }
-  tbb::parallel_sort(keys.begin(), keys.end());
+  using TetKey = std::array<uint32_t, 5>;  // the sorted vertex ids, then the tet
+  std::vector<TetKey> keys = sortedByVertex<TetKey>(
+      m, n,
+      [&](size_t t, const auto& emit) {
+        if (flags[t] & 8) return;
+        TetKey k{raw.tets[4 * t], raw.tets[4 * t + 1], raw.tets[4 * t + 2], raw.tets[4 * t + 3], static_cast<uint32_t>(t)};
+        std::sort(k.begin(), k.begin() + 4);
+        emit(k);
+      },
+      [](const TetKey& k) { return k[0]; });
   std::vector<uint8_t> drop(m, 0);
   for (size_t i = 1; i < keys.size(); ++i)
     if (std::equal(keys[i].begin(), keys[i].begin() + 4, keys[i - 1].begin())) drop[keys[i][4]] = 1;
@@ -207,48 +240,21 @@ TetMesh TetMesh::build(RawMesh raw) {
   }
   mesh.times.validate = timer.seconds();
 
-  // Face adjacency by sorting face keys: by their smallest vertex (a counting sort), then each
-  // vertex's faces (about 20) by the rest. The order is FaceRecord's, as one sort of all of
-  // them would give (the keys are unique: the code differs), whatever order the threads
-  // place a vertex's faces in; 1.7-2.9x faster than tbb::parallel_sort of them all on the
-  // meshes of docs/performance.md (item 39).
+  // Face adjacency by sorting face keys (sortedByVertex: by their smallest vertex first).
   timer.reset();
-  const auto faceOf = [&mesh](size_t t, uint32_t i) {
-    const auto& fv = kFaceVertices[i];
-    uint32_t a = mesh.tets[t][fv[0]], b = mesh.tets[t][fv[1]], c = mesh.tets[t][fv[2]];
-    if (a > b) std::swap(a, b);
-    if (b > c) std::swap(b, c);
-    if (a > b) std::swap(a, b);
-    return FaceRecord{{a, b, c}, faceCode(static_cast<uint32_t>(t), i)};
-  };
-  // Per vertex, where its faces start (its count first); 4 * kMaxTets faces fit 32 bits.
-  std::unique_ptr<std::atomic<uint32_t>[]> cursor(new std::atomic<uint32_t>[n + 1]);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, n + 1, 65536), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t v = r.begin(); v != r.end(); ++v) cursor[v].store(0, std::memory_order_relaxed);
-  });
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, kept, 4096), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t t = r.begin(); t != r.end(); ++t)
-      for (uint32_t i = 0; i < 4; ++i) cursor[size_t(faceOf(t, i).v[0]) + 1].fetch_add(1, std::memory_order_relaxed);
-  });
-  std::vector<uint32_t> faceStart(n + 1, 0);
-  for (size_t v = 0; v < n; ++v) {
-    faceStart[v + 1] = faceStart[v] + cursor[v + 1].load(std::memory_order_relaxed);
-    cursor[v].store(faceStart[v], std::memory_order_relaxed);
-  }
-  std::vector<FaceRecord> faces(4 * kept);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, kept, 4096), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t t = r.begin(); t != r.end(); ++t)
-      for (uint32_t i = 0; i < 4; ++i) {
-        const FaceRecord f = faceOf(t, i);
-        faces[cursor[f.v[0]].fetch_add(1, std::memory_order_relaxed)] = f;
-      }
-  });
-  cursor.reset();
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1024), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t v = r.begin(); v != r.end(); ++v)
-      std::sort(faces.begin() + faceStart[v], faces.begin() + faceStart[v + 1]);
-  });
-  std::vector<uint32_t>().swap(faceStart);
+  std::vector<FaceRecord> faces = sortedByVertex<FaceRecord>(
+      kept, n,
+      [&mesh](size_t t, const auto& emit) {
+        for (uint32_t i = 0; i < 4; ++i) {
+          const auto& fv = kFaceVertices[i];
+          uint32_t a = mesh.tets[t][fv[0]], b = mesh.tets[t][fv[1]], c = mesh.tets[t][fv[2]];
+          if (a > b) std::swap(a, b);
+          if (b > c) std::swap(b, c);
+          if (a > b) std::swap(a, b);
+          emit(FaceRecord{{a, b, c}, faceCode(static_cast<uint32_t>(t), i)});
+        }
+      },
+      [](const FaceRecord& f) { return f.v[0]; });
   mesh.neighbors.assign(4 * kept, kBoundary);
   auto faceOrientation = [&](uint32_t code) {
     const auto& fv = kFaceVertices[codeFace(code)];
