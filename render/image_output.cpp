@@ -1,10 +1,14 @@
 #include "render/image_output.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <limits>
 #include <unistd.h>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include "core/error.h"
 #include "core/file_io.h"
@@ -71,9 +75,16 @@ void writeFrame(const std::string& path, const Frame& frame, const ImageMetadata
     image.floats = floats.data();
   } else {
     bytes.resize(n * 4);
-    for (size_t i = 0; i < n; ++i)
-      for (int c = 0; c < 4; ++c)
-        bytes[i * 4 + c] = static_cast<uint8_t>(std::lround(std::clamp(frame.color[i][c], 0.0f, 1.0f) * 255.0f));
+    // v = clamp(c) * 255 in float, rounded half away from zero as std::lround does: v + 0.5
+    // is exact in double, and v >= 0. Without the library call per channel, and in parallel:
+    // 4 M channels per 1024x1024 frame (docs/performance.md item 40).
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 16384), [&](const tbb::blocked_range<size_t>& r) {
+      for (size_t i = r.begin(); i != r.end(); ++i)
+        for (int c = 0; c < 4; ++c) {
+          const float v = std::clamp(frame.color[i][c], 0.0f, 1.0f) * 255.0f;
+          bytes[i * 4 + c] = v >= 0.0f ? static_cast<uint8_t>(static_cast<int>(double(v) + 0.5)) : uint8_t(0);
+        }
+    });
     image.bytes = bytes.data();
   }
   // PNG, the usual output, without the image module (render/png_io.h).

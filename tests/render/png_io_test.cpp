@@ -2,6 +2,8 @@
 // the same images read back the same, value for value.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -88,6 +90,34 @@ TEST(PngIo, ReadsWhatOpenImageIoReads) {
   test::writeTextFile(dir + "/text.png", "not a PNG");
   EXPECT_FALSE(isPngFile(dir + "/text.png"));
   EXPECT_THROW(readImage(dir + "/text.png"), InputError);
+}
+
+// writeFrame's 8 bits per channel: clamp(c, 0, 1) * 255 in float, rounded as std::lround
+// rounds it, at every half step and the floats next to it, and out of range or NaN.
+TEST(PngIo, FrameBytesRoundAsLround) {
+  std::vector<float> values = {0.0f, 1.0f, -0.5f, 2.0f, -INFINITY, INFINITY, NAN, 1e-30f};
+  for (int k = 0; k < 256; ++k) {
+    const float half = (float(k) + 0.5f) / 255.0f;
+    values.push_back(half);
+    values.push_back(std::nextafter(half, 0.0f));
+    values.push_back(std::nextafter(half, 1.0f));
+    values.push_back(float(k) / 255.0f);
+  }
+  while (values.size() % 4) values.push_back(0.25f);
+  Frame frame;
+  frame.width = int(values.size() / 4);
+  frame.height = 1;
+  for (size_t i = 0; i < values.size(); i += 4)
+    frame.color.push_back(glm::vec4(values[i], values[i + 1], values[i + 2], values[i + 3]));
+  const std::string path = test::tempDir("png_round") + "/frame.png";
+  writeFrame(path, frame, ImageMetadata{});
+  ImageData img;
+  ASSERT_EQ(readPng(path, img, nullptr), "");
+  ASSERT_EQ(img.pixels.size(), values.size());
+  for (size_t i = 0; i < values.size(); ++i) {
+    const long expected = std::lround(std::clamp(values[i], 0.0f, 1.0f) * 255.0f);
+    EXPECT_EQ(std::lround(img.pixels[i] * 255.0f), std::isnan(values[i]) ? 0L : expected) << "value " << values[i];
+  }
 }
 
 TEST(PngIo, TruncatedFileIsAnErrorNotACrash) {
