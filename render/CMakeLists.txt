@@ -1,6 +1,6 @@
 file(GLOB PHOTIC_RENDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(photic_render STATIC ${PHOTIC_RENDER_SOURCES})
-target_link_libraries(photic_render PUBLIC photic::mesh ${CMAKE_DL_LIBS} PRIVATE embree PNG::PNG photic_warnings)
+target_link_libraries(photic_render PUBLIC photic::mesh ${CMAKE_DL_LIBS} PRIVATE embree PNG::PNG ZLIB::ZLIB photic_warnings)
 add_library(photic::render ALIAS photic_render)
 # The walk's edge tests must give bit-identical results in the two tets of a face; the line
 # test's vector lanes (pel.cpp) the scalar test's values.

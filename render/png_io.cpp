@@ -1,7 +1,11 @@
 #include "render/png_io.h"
 
 #include <png.h>
+#include <tbb/parallel_for.h>
+#include <zlib.h>
 
+#include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <csetjmp>
 #include <cstdio>
@@ -23,36 +27,129 @@ struct ErrorText {
 
 void onWarning(png_structp, png_const_charp) {}
 
-// The libpng calls, with nothing in this frame that a longjmp back to its setjmp would skip
-// the destruction of (everything it needs is made by the caller).
-bool writeRows(std::FILE* file, int width, int height, png_bytep* rows, png_text* text, int textCount,
-               ErrorText& error) {
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &error, onError, onWarning);
-  if (!png) {
-    std::snprintf(error.text, sizeof error.text, "out of memory");
+// The PNG written by hand, not by libpng, so that its image data can be compressed in
+// parallel (docs/performance.md item 41): rows filtered by Sub and compressed in bands of
+// kBandRows rows, each band a run of raw deflate blocks (zlib level 3, Z_FILTERED, as libpng
+// was set to), all bands but the last ending with a sync flush on a byte boundary, so that
+// their concatenation behind a zlib header, with the Adler-32 of all the rows combined from
+// the bands', is one zlib stream. The bands are fixed by the rows, not by the threads: the
+// same file whatever the thread count. Each band starts with an empty window, which costs
+// 0.1-1 % in file size.
+constexpr int kBandRows = 32;
+
+void put32(std::string& out, uint32_t v) {
+  const char b[4] = {char(v >> 24), char(v >> 16), char(v >> 8), char(v)};
+  out.append(b, 4);
+}
+
+// A chunk: length, type, data, CRC of type and data.
+void putChunk(std::string& out, const char* type, const std::string& data) {
+  put32(out, uint32_t(data.size()));
+  const size_t at = out.size();
+  out.append(type, 4);
+  out += data;
+  const uLong crc = crc32(crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(out.data() + at), uInt(out.size() - at));
+  put32(out, uint32_t(crc));
+}
+
+// A thread's deflate state and buffers, kept from band to band (deflateReset, not a new
+// deflateInit2 per band; the buffers are not zeroed again).
+struct BandScratch {
+  z_stream z{};
+  bool ready = false;
+  std::vector<uint8_t> raw;
+  std::vector<uint8_t> out;
+  ~BandScratch() {
+    if (ready) deflateEnd(&z);
+  }
+};
+
+// Rows [y0, y1) filtered (a Sub filter byte, then each byte less the one 4 before it) and
+// deflated into out; their Adler-32 and length in adler and length. False if zlib fails (out
+// of memory).
+bool deflateBand(int width, int y0, int y1, bool last, const uint8_t* rgba, std::string& out, uLong& adler,
+                 size_t& length) {
+  thread_local BandScratch scratch;
+  BandScratch& b = scratch;
+  const size_t rowBytes = size_t(width) * 4;
+  const size_t rawBytes = size_t(y1 - y0) * (rowBytes + 1);
+  if (b.raw.size() < rawBytes) b.raw.resize(rawBytes);
+  for (int y = y0; y < y1; ++y) {
+    uint8_t* r = b.raw.data() + size_t(y - y0) * (rowBytes + 1);
+    const uint8_t* src = rgba + size_t(y) * rowBytes;
+    r[0] = 1;  // Sub
+    for (size_t i = 0; i < 4; ++i) r[1 + i] = src[i];
+    for (size_t i = 4; i < rowBytes; ++i) r[1 + i] = uint8_t(src[i] - src[i - 4]);
+  }
+  adler = adler32(adler32(0L, Z_NULL, 0), b.raw.data(), uInt(rawBytes));
+  length = rawBytes;
+  if (!b.ready) {
+    if (deflateInit2(&b.z, 3, Z_DEFLATED, -15, 8, Z_FILTERED) != Z_OK) return false;
+    b.ready = true;
+  } else if (deflateReset(&b.z) != Z_OK) {
     return false;
   }
-  png_infop info = png_create_info_struct(png);
-  if (!info || setjmp(png_jmpbuf(png))) {
-    if (!error.text[0]) std::snprintf(error.text, sizeof error.text, "out of memory");
-    png_destroy_write_struct(&png, info ? &info : nullptr);
-    return false;
+  const size_t bound = deflateBound(&b.z, uLong(rawBytes)) + 16;
+  if (b.out.size() < bound) b.out.resize(bound);
+  b.z.next_in = b.raw.data();
+  b.z.avail_in = uInt(rawBytes);
+  b.z.next_out = b.out.data();
+  b.z.avail_out = uInt(bound);
+  const int ret = deflate(&b.z, last ? Z_FINISH : Z_SYNC_FLUSH);
+  const bool ok = last ? ret == Z_STREAM_END : ret == Z_OK && b.z.avail_in == 0 && b.z.avail_out > 0;
+  out.assign(reinterpret_cast<const char*>(b.out.data()), bound - b.z.avail_out);
+  return ok;
+}
+
+// The whole file, in memory; "" on success, else what went wrong.
+std::string encodePng(int width, int height, const uint8_t* rgba, const std::vector<std::pair<std::string, std::string>>& text,
+                      std::string& file) {
+  if (width <= 0 || height <= 0) return "the image is empty";
+  if (size_t(width) * 4 + 1 > size_t(UINT32_MAX) / size_t(kBandRows)) return "the image is too wide for a PNG";
+  const int bands = (height + kBandRows - 1) / kBandRows;
+  const size_t bandCount = static_cast<size_t>(bands);
+  std::vector<std::string> data(bandCount);
+  std::vector<uLong> adler(bandCount);
+  std::vector<size_t> length(bandCount);
+  std::atomic<bool> failed{false};
+  tbb::parallel_for(0, bands, [&](int b) {
+    const int y0 = b * kBandRows, y1 = std::min(height, y0 + kBandRows);
+    if (!deflateBand(width, y0, y1, b == bands - 1, rgba, data[size_t(b)], adler[size_t(b)], length[size_t(b)]))
+      failed.store(true);
+  });
+  if (failed.load()) return "out of memory (zlib)";
+  uLong total = adler[0];
+  for (size_t b = 1; b < data.size(); ++b) total = adler32_combine(total, adler[b], z_off_t(length[b]));
+  file.assign("\x89PNG\r\n\x1a\n", 8);
+  std::string ihdr;
+  put32(ihdr, uint32_t(width));
+  put32(ihdr, uint32_t(height));
+  ihdr += std::string("\x08\x06\x00\x00\x00", 5);  // 8 bits, RGBA, deflate, adaptive filters, no interlace
+  putChunk(file, "IHDR", ihdr);
+  // sRGB (absolute colorimetric), with the gAMA and cHRM that stand for it where a reader
+  // lacks sRGB, as png_set_sRGB_gAMA_and_cHRM gave them.
+  putChunk(file, "sRGB", std::string("\x03", 1));
+  std::string gama;
+  put32(gama, 45455);
+  putChunk(file, "gAMA", gama);
+  std::string chrm;
+  for (uint32_t v : {31270u, 32900u, 64000u, 33000u, 30000u, 60000u, 15000u, 6000u}) put32(chrm, v);
+  putChunk(file, "cHRM", chrm);
+  for (const auto& [key, value] : text) {
+    if (key.empty() || key.size() > 79 || key.find('\0') != std::string::npos) return "bad PNG text key '" + key + "'";
+    putChunk(file, "tEXt", key + std::string(1, '\0') + value);
   }
-  png_init_io(png, file);
-  // zlib level 3 and the Sub filter on every row, not libpng's level 6 with its filter chosen
-  // per row from all five: a 1024x1024 frame written 2-3x faster (docs/performance.md item
-  // 30), in a file 31-66 % larger (Oxygen Post's: 78 KB against 47 KB). The same pixels.
-  png_set_compression_level(png, 3);
-  png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
-  png_set_IHDR(png, info, png_uint_32(width), png_uint_32(height), 8, PNG_COLOR_TYPE_RGB_ALPHA, PNG_INTERLACE_NONE,
-               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  png_set_sRGB_gAMA_and_cHRM(png, info, PNG_sRGB_INTENT_ABSOLUTE);
-  if (textCount > 0) png_set_text(png, info, text, textCount);
-  png_write_info(png, info);
-  png_write_image(png, rows);
-  png_write_end(png, info);
-  png_destroy_write_struct(&png, &info);
-  return true;
+  // One IDAT per band (any split of the stream is valid); the zlib header (deflate, 32 kB
+  // window, level 3's flag) in the first, the Adler-32 in the last.
+  for (size_t b = 0; b < data.size(); ++b) {
+    std::string idat = b == 0 ? std::string("\x78\x5e", 2) : std::string();
+    idat += data[b];
+    if (b + 1 == data.size()) put32(idat, uint32_t(total));
+    if (idat.size() > size_t(INT32_MAX)) return "a PNG band too big";
+    putChunk(file, "IDAT", idat);
+  }
+  putChunk(file, "IEND", std::string());
+  return "";
 }
 
 // Reads the whole image into pixels (bytes per row: rowBytes); like writeRows, nothing in
@@ -162,22 +259,14 @@ std::string writePngRgba8(const std::string& path, int width, int height, const 
       if (c.first == k) c.second = value, found = true;
     if (!found) chunks.emplace_back(k, value);
   }
-  std::vector<png_text> text(chunks.size());
-  for (size_t i = 0; i < chunks.size(); ++i) {
-    std::memset(&text[i], 0, sizeof text[i]);
-    text[i].compression = PNG_TEXT_COMPRESSION_NONE;
-    text[i].key = const_cast<char*>(chunks[i].first.c_str());
-    text[i].text = const_cast<char*>(chunks[i].second.c_str());
-    text[i].text_length = chunks[i].second.size();
-  }
-  std::vector<png_bytep> rows(static_cast<size_t>(height));
-  for (int y = 0; y < height; ++y) rows[size_t(y)] = const_cast<png_bytep>(rgba + size_t(y) * size_t(width) * 4);
+  std::string bytes;
+  if (std::string err = encodePng(width, height, rgba, chunks, bytes); !err.empty()) return err;
   std::FILE* file = std::fopen(path.c_str(), "wb");
   if (!file) return std::strerror(errno);
-  ErrorText error;
-  const bool ok = writeRows(file, width, height, rows.data(), text.data(), int(text.size()), error);
+  const bool written = std::fwrite(bytes.data(), 1, bytes.size(), file) == bytes.size();
+  const int writeErrno = errno;
   const bool closed = std::fclose(file) == 0;
-  if (!ok) return error.text;
+  if (!written) return std::strerror(writeErrno);
   if (!closed) return std::strerror(errno);
   return "";
 }

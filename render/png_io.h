@@ -1,7 +1,8 @@
 #pragma once
-// PNGs written and read with libpng directly, so that a render to PNG (the usual case) and a
-// comparison of PNGs do not load OpenImageIO's module and its ~260 libraries
-// (render/image_backend.h). Written: 8-bit RGBA, what the module writes for the same frame:
+// PNGs written (by hand, with zlib: the image data compressed in bands in parallel) and read
+// (with libpng) directly, so that a render to PNG (the usual case) and a comparison of PNGs do
+// not load OpenImageIO's module and its ~260 libraries (render/image_backend.h). Written:
+// 8-bit RGBA, what the module writes for the same frame:
 // sRGB with its gAMA and cHRM fallbacks, and the string attributes as tEXt chunks
 // ("ImageDescription" as PNG's "Description"; a key given twice keeps its last value). Read:
 // any PNG, as OpenImageIO reads it (tests/render/png_io_test.cpp compares the two).

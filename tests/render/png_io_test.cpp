@@ -8,6 +8,8 @@
 #include <fstream>
 #include <iterator>
 
+#include <tbb/global_control.h>
+
 #include "core/error.h"
 #include "render/image_backend.h"
 #include "render/image_output.h"
@@ -90,6 +92,38 @@ TEST(PngIo, ReadsWhatOpenImageIoReads) {
   test::writeTextFile(dir + "/text.png", "not a PNG");
   EXPECT_FALSE(isPngFile(dir + "/text.png"));
   EXPECT_THROW(readImage(dir + "/text.png"), InputError);
+}
+
+// The PNG writer's bands (32 rows each, compressed in parallel, one zlib stream): images of
+// one band, of several with a partial last one, of one pixel, read back the same by libpng
+// and by OpenImageIO, whatever the thread count (the same file bytes).
+TEST(PngIo, BandsMakeOneStreamWhateverTheThreads) {
+  const std::string dir = test::tempDir("png_bands");
+  const std::vector<std::pair<std::string, std::string>> meta = {{"photic:scene", "{\"b\": 2}"}};
+  for (auto [W, H] : {std::pair{1, 1}, std::pair{5, 32}, std::pair{7, 33}, std::pair{64, 100}, std::pair{3, 200}}) {
+    std::vector<uint8_t> rgba(size_t(W) * H * 4);
+    for (size_t i = 0; i < rgba.size(); ++i) rgba[i] = uint8_t((i * 131 + i / 5 + i / 977) & 0xFF);
+    for (size_t i = 3; i < rgba.size(); i += 4) rgba[i] = 255;  // opaque: OpenImageIO reads it as stored
+    std::vector<std::string> files;
+    for (int threads : {1, 2, 8}) {
+      tbb::global_control gc(tbb::global_control::max_allowed_parallelism, threads);
+      const std::string path = dir + "/" + std::to_string(W) + "x" + std::to_string(H) + "_" + std::to_string(threads) + ".png";
+      ASSERT_EQ(writePngRgba8(path, W, H, rgba.data(), meta), "") << path;
+      std::ifstream in(path, std::ios::binary);
+      files.emplace_back(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+      expectSameRead(path, path);
+      ImageData img;
+      ASSERT_EQ(readPng(path, img), "") << path;
+      ASSERT_EQ(img.width, W);
+      ASSERT_EQ(img.height, H);
+      ASSERT_EQ(img.pixels.size(), rgba.size());
+      for (size_t i = 0; i < rgba.size(); ++i)
+        ASSERT_EQ(std::lround(img.pixels[i] * 255.0f), rgba[i]) << path << " byte " << i;
+    }
+    EXPECT_EQ(files[0], files[1]) << W << "x" << H;
+    EXPECT_EQ(files[0], files[2]) << W << "x" << H;
+  }
+  EXPECT_NE(writePngRgba8(dir + "/empty.png", 0, 5, nullptr, meta), "");
 }
 
 // writeFrame's 8 bits per channel: clamp(c, 0, 1) * 255 in float, rounded as std::lround
