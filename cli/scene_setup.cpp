@@ -102,23 +102,15 @@ std::unique_ptr<PreparedScene> prepareScene(const SceneDesc& scene) {
   Timer all, stage;
   // The Psi table (about 70 ms of CPU at the default size, whatever the mesh) while the mesh
   // loads, whose parser leaves the other cores idle for most of its time (docs/performance.md
-  // item 38); makeTable below finds it made.
+  // item 38); makeTable below finds it made. A size the PreIntegrator rejects is left to it,
+  // for its error. Should the load throw, ~task_group waits for the task as the stack unwinds
+  // (psi, declared first, outlives it) and the load's error is the one reported.
   std::shared_ptr<const std::vector<float>> psi;
   tbb::task_group psiTask;
-  // (A size the PreIntegrator rejects is left to it, for its error.)
   if (scene.render.tableSize >= 2)
     psiTask.run([&psi, n = scene.render.tableSize] { psi = PreIntegrator::psiTableOfSize(n); });
-  try {
-    p->mesh = loadMesh(scene.mesh);
-    p->field = p->mesh.fieldIndex(scene.mesh.field);
-  } catch (...) {
-    // The task refers to psi: not left running. The load's error is the one to report.
-    try {
-      psiTask.wait();
-    } catch (...) {
-    }
-    throw;
-  }
+  p->mesh = loadMesh(scene.mesh);
+  p->field = p->mesh.fieldIndex(scene.mesh.field);
   p->times.load = stage.seconds();
   stage.reset();
   p->gradients = computeGradients(p->mesh, p->field);

@@ -11,6 +11,7 @@
 #include <utility>
 
 #include <tbb/parallel_for.h>
+#include <tbb/task_group.h>
 
 #include "core/error.h"
 
@@ -230,12 +231,18 @@ std::shared_ptr<const std::vector<float>> PreIntegrator::psiTableOfSize(int n) {
   // Computed without the lock held (the parallel loop's thread may run another task that
   // asks for a table); two threads asking at once for a new size both compute it, the same.
   auto psi = std::make_shared<std::vector<float>>(static_cast<size_t>(n) * n, 0.0f);
-  // Node n-1 is tauD = infinity on that axis, where Psi -> 0 (left at 0).
-  tbb::parallel_for(0, n - 1, [&](int j) {
-    const double tb = tauDOfCoord(double(j) / (n - 1));
-    for (int i = 0; i < n - 1; ++i)
-      (*psi)[static_cast<size_t>(j) * n + i] = static_cast<float>(psiExact(tauDOfCoord(double(i) / (n - 1)), tb));
-  });
+  // Node n-1 is tauD = infinity on that axis, where Psi -> 0 (left at 0). In a context of its
+  // own: a caller's cancelled task group (prepareScene computes the table in one while the
+  // mesh loads) must not cut the loop short and leave a table half made in the cache.
+  tbb::task_group_context own(tbb::task_group_context::isolated);
+  tbb::parallel_for(
+      0, n - 1,
+      [&](int j) {
+        const double tb = tauDOfCoord(double(j) / (n - 1));
+        for (int i = 0; i < n - 1; ++i)
+          (*psi)[static_cast<size_t>(j) * n + i] = static_cast<float>(psiExact(tauDOfCoord(double(i) / (n - 1)), tb));
+      },
+      own);
   std::lock_guard<std::mutex> lock(mutex);
   std::weak_ptr<const std::vector<float>>& slot = tables[n];
   if (auto table = slot.lock()) return table;
