@@ -1,6 +1,7 @@
 // The photic executable's operator new and delete: blocks of 4 MB and more (a mesh's arrays,
-// the file bytes a loader parses, a frame's layers and raster) come 2 MB-aligned and advised
-// for transparent huge pages (madvise MADV_HUGEPAGE); the rest are malloc's as before. Where
+// the file bytes a loader parses, a frame's layers and raster), and those from 2 MB that whole
+// huge pages hold with at most an eighth to spare (big()), come 2 MB-aligned and advised for
+// transparent huge pages (madvise MADV_HUGEPAGE); the rest are malloc's as before. Where
 // the kernel's THP mode is "madvise" (as on the machine of docs/performance.md) only advised
 // memory gets huge pages, and there the first touch of a 4 KB page costs about 11 us: 64 MB
 // took 177-183 ms to fill the first time, 7-9 ms in huge pages. In mode "always" the advice
@@ -36,6 +37,11 @@ constexpr int kKeptBlocks = 16;
 constexpr std::size_t kKeptBytes = std::size_t(128) << 20;
 
 std::size_t rounded(std::size_t n) { return (n + kHugePage - 1) & ~(kHugePage - 1); }
+
+// Whether a block of n bytes comes in huge pages: from kHugeFrom, and from 2 MB where rounding
+// it up to whole huge pages adds at most an eighth (an array of 513 k 8-byte values, 3.9 MB,
+// one per cell of Oxygen Post, came in 4 kB pages: docs/performance.md item 42).
+bool big(std::size_t n) { return n >= kHugeFrom || (n >= kHugePage && rounded(n) - n <= n / 8); }
 
 // The freed big blocks kept, oldest first. A plain array under a mutex that is constant-
 // initialised: usable from the first allocation in the process to the last.
@@ -106,7 +112,7 @@ Kept kept;
 static_assert(std::is_trivially_destructible_v<Kept>, "kept must outlive every operator delete at exit");
 
 void* allocate(std::size_t n) noexcept {
-  if (n < kHugeFrom) return std::malloc(n ? n : 1);
+  if (!big(n)) return std::malloc(n ? n : 1);
   if (n > SIZE_MAX - kHugePage) return nullptr;
   const std::size_t size = rounded(n);
   if (void* p = kept.take(size)) return p;
@@ -134,7 +140,7 @@ void* allocateOrNull(std::size_t n) noexcept {
 
 // A block of n bytes (as asked of operator new): a big one is kept for reuse.
 void release(void* p, std::size_t n) noexcept {
-  if (p && n >= kHugeFrom) {
+  if (p && big(n)) {
     kept.keep(p, rounded(n));
     return;
   }
@@ -145,7 +151,7 @@ void release(void* p, std::size_t n) noexcept {
 // records: 48 MB of them for torus64, which without these came in 4 kB pages): a big block
 // is 2 MB-aligned already.
 void* allocateAligned(std::size_t n, std::size_t align) noexcept {
-  if (n >= kHugeFrom && align <= kHugePage) return allocate(n);
+  if (big(n) && align <= kHugePage) return allocate(n);
   if (n > SIZE_MAX - align) return nullptr;
   return std::aligned_alloc(align, (std::max<std::size_t>(n, 1) + align - 1) & ~(align - 1));
 }
@@ -204,7 +210,7 @@ void operator delete[](void* p, std::size_t n, std::align_val_t a) noexcept { re
 
 void photic::keepFreedBlocks(bool on) { kept.setOn(on); }
 
-// The blocks below kHugeFrom from malloc's heaps, not each in its own mapping, and freed heap
+// The other blocks (below kHugeFrom) from malloc's heaps, not each in its own mapping, and freed heap
 // memory kept up to kKeptBytes: glibc's default maps blocks from 128 kB (a threshold it raises
 // as mapped blocks are freed) and returns the pages of each when it is freed, so that the
 // next block of that size is faulted in again, 4 kB at a time (about 9 us a page on the machine

@@ -34,6 +34,14 @@ TEST(HugePages, BigBlocksAreAlignedToHugePages) {
   // A vector's storage is such a block too.
   std::vector<float> v(2 * kMB);
   EXPECT_EQ(reinterpret_cast<uintptr_t>(v.data()) % (2 * kMB), 0u);
+  // From 2 MB, blocks that whole huge pages hold with at most an eighth to spare: 2 MB, and an
+  // array of 513 k 8-byte values (3.9 MB).
+  for (size_t n : {2 * kMB, size_t(513375) * 8, 4 * kMB - 1}) {
+    void* p = ::operator new(n);
+    EXPECT_EQ(reinterpret_cast<uintptr_t>(p) % (2 * kMB), 0u) << n;
+    std::memset(p, 0x5A, n);
+    ::operator delete(p, n);
+  }
 }
 
 TEST(HugePages, FreedBlocksServeTheNextRequestOfTheSameSizeWhileKept) {
