@@ -205,8 +205,12 @@ void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
 void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
 void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t n, std::align_val_t a) noexcept { releaseAligned(p, n, std::size_t(a)); }
-void operator delete[](void* p, std::size_t n, std::align_val_t a) noexcept { releaseAligned(p, n, std::size_t(a)); }
+void operator delete(void* p, std::size_t n, std::align_val_t a) noexcept {
+  releaseAligned(p, n, std::size_t(a));
+}
+void operator delete[](void* p, std::size_t n, std::align_val_t a) noexcept {
+  releaseAligned(p, n, std::size_t(a));
+}
 
 void photic::keepFreedBlocks(bool on) { kept.setOn(on); }
 

@@ -240,7 +240,8 @@ std::shared_ptr<const std::vector<float>> PreIntegrator::psiTableOfSize(int n) {
       [&](int j) {
         const double tb = tauDOfCoord(double(j) / (n - 1));
         for (int i = 0; i < n - 1; ++i)
-          (*psi)[static_cast<size_t>(j) * n + i] = static_cast<float>(psiExact(tauDOfCoord(double(i) / (n - 1)), tb));
+          (*psi)[static_cast<size_t>(j) * n + i] =
+              static_cast<float>(psiExact(tauDOfCoord(double(i) / (n - 1)), tb));
       },
       own);
   std::lock_guard<std::mutex> lock(mutex);

@@ -66,7 +66,8 @@ std::vector<T> sortedByVertex(size_t count, size_t n, const Produce& produce, co
   });
   tbb::parallel_for(tbb::blocked_range<size_t>(0, count, 4096), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t i = r.begin(); i != r.end(); ++i)
-      produce(i, [&](const T& x) { cursor[size_t(vertexOf(x)) + 1].fetch_add(1, std::memory_order_relaxed); });
+      produce(i,
+              [&](const T& x) { cursor[size_t(vertexOf(x)) + 1].fetch_add(1, std::memory_order_relaxed); });
   });
   std::vector<uint32_t> start(n + 1, 0);
   for (size_t v = 0; v < n; ++v) {
@@ -80,7 +81,8 @@ std::vector<T> sortedByVertex(size_t count, size_t n, const Produce& produce, co
   });
   cursor.reset();
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1024), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t v = r.begin(); v != r.end(); ++v) std::sort(out.begin() + start[v], out.begin() + start[v + 1]);
+    for (size_t v = r.begin(); v != r.end(); ++v)
+      std::sort(out.begin() + start[v], out.begin() + start[v + 1]);
   });
   return out;
 }
@@ -175,7 +177,8 @@ TetMesh TetMesh::build(RawMesh raw) {
       m, n,
       [&](size_t t, const auto& emit) {
         if (flags[t] & 8) return;
-        TetKey k{raw.tets[4 * t], raw.tets[4 * t + 1], raw.tets[4 * t + 2], raw.tets[4 * t + 3], static_cast<uint32_t>(t)};
+        TetKey k{raw.tets[4 * t], raw.tets[4 * t + 1], raw.tets[4 * t + 2], raw.tets[4 * t + 3],
+                 static_cast<uint32_t>(t)};
         std::sort(k.begin(), k.begin() + 4);
         emit(k);
       },

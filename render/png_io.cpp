@@ -48,7 +48,8 @@ void putChunk(std::string& out, const char* type, const std::string& data) {
   const size_t at = out.size();
   out.append(type, 4);
   out += data;
-  const uLong crc = crc32(crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(out.data() + at), uInt(out.size() - at));
+  const uLong crc =
+      crc32(crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(out.data() + at), uInt(out.size() - at));
   put32(out, uint32_t(crc));
 }
 
@@ -102,10 +103,11 @@ bool deflateBand(int width, int y0, int y1, bool last, const uint8_t* rgba, std:
 }
 
 // The whole file, in memory; "" on success, else what went wrong.
-std::string encodePng(int width, int height, const uint8_t* rgba, const std::vector<std::pair<std::string, std::string>>& text,
-                      std::string& file) {
+std::string encodePng(int width, int height, const uint8_t* rgba,
+                      const std::vector<std::pair<std::string, std::string>>& text, std::string& file) {
   if (width <= 0 || height <= 0) return "the image is empty";
-  if (size_t(width) * 4 + 1 > size_t(UINT32_MAX) / size_t(kBandRows)) return "the image is too wide for a PNG";
+  if (size_t(width) * 4 + 1 > size_t(UINT32_MAX) / size_t(kBandRows))
+    return "the image is too wide for a PNG";
   const int bands = (height + kBandRows - 1) / kBandRows;
   const size_t bandCount = static_cast<size_t>(bands);
   std::vector<std::string> data(bandCount);
@@ -114,7 +116,8 @@ std::string encodePng(int width, int height, const uint8_t* rgba, const std::vec
   std::atomic<bool> failed{false};
   tbb::parallel_for(0, bands, [&](int b) {
     const int y0 = b * kBandRows, y1 = std::min(height, y0 + kBandRows);
-    if (!deflateBand(width, y0, y1, b == bands - 1, rgba, data[size_t(b)], adler[size_t(b)], length[size_t(b)]))
+    if (!deflateBand(width, y0, y1, b == bands - 1, rgba, data[size_t(b)], adler[size_t(b)],
+                     length[size_t(b)]))
       failed.store(true);
   });
   if (failed.load()) return "out of memory (zlib)";
@@ -136,7 +139,8 @@ std::string encodePng(int width, int height, const uint8_t* rgba, const std::vec
   for (uint32_t v : {31270u, 32900u, 64000u, 33000u, 30000u, 60000u, 15000u, 6000u}) put32(chrm, v);
   putChunk(file, "cHRM", chrm);
   for (const auto& [key, value] : text) {
-    if (key.empty() || key.size() > 79 || key.find('\0') != std::string::npos) return "bad PNG text key '" + key + "'";
+    if (key.empty() || key.size() > 79 || key.find('\0') != std::string::npos)
+      return "bad PNG text key '" + key + "'";
     putChunk(file, "tEXt", key + std::string(1, '\0') + value);
   }
   // One IDAT per band (any split of the stream is valid); the zlib header (deflate, 32 kB

@@ -100,14 +100,16 @@ TEST(PngIo, ReadsWhatOpenImageIoReads) {
 TEST(PngIo, BandsMakeOneStreamWhateverTheThreads) {
   const std::string dir = test::tempDir("png_bands");
   const std::vector<std::pair<std::string, std::string>> meta = {{"photic:scene", "{\"b\": 2}"}};
-  for (auto [W, H] : {std::pair{1, 1}, std::pair{5, 32}, std::pair{7, 33}, std::pair{64, 100}, std::pair{3, 200}}) {
+  for (auto [W, H] :
+       {std::pair{1, 1}, std::pair{5, 32}, std::pair{7, 33}, std::pair{64, 100}, std::pair{3, 200}}) {
     std::vector<uint8_t> rgba(size_t(W) * H * 4);
     for (size_t i = 0; i < rgba.size(); ++i) rgba[i] = uint8_t((i * 131 + i / 5 + i / 977) & 0xFF);
     for (size_t i = 3; i < rgba.size(); i += 4) rgba[i] = 255;  // opaque: OpenImageIO reads it as stored
     std::vector<std::string> files;
     for (int threads : {1, 2, 8}) {
       tbb::global_control gc(tbb::global_control::max_allowed_parallelism, threads);
-      const std::string path = dir + "/" + std::to_string(W) + "x" + std::to_string(H) + "_" + std::to_string(threads) + ".png";
+      const std::string path =
+          dir + "/" + std::to_string(W) + "x" + std::to_string(H) + "_" + std::to_string(threads) + ".png";
       ASSERT_EQ(writePngRgba8(path, W, H, rgba.data(), meta), "") << path;
       std::ifstream in(path, std::ios::binary);
       files.emplace_back(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
@@ -150,7 +152,8 @@ TEST(PngIo, FrameBytesRoundAsLround) {
   ASSERT_EQ(img.pixels.size(), values.size());
   for (size_t i = 0; i < values.size(); ++i) {
     const long expected = std::lround(std::clamp(values[i], 0.0f, 1.0f) * 255.0f);
-    EXPECT_EQ(std::lround(img.pixels[i] * 255.0f), std::isnan(values[i]) ? 0L : expected) << "value " << values[i];
+    EXPECT_EQ(std::lround(img.pixels[i] * 255.0f), std::isnan(values[i]) ? 0L : expected)
+        << "value " << values[i];
   }
 }
 

@@ -120,13 +120,13 @@ TEST(Renderer, OutputIndependentOfThreadCount) {
   }
 }
 
-
 // The counts are kept per thread (not per tile): their sums, and the step-capped ray the
 // stats name first (the first in row order), are the same whatever the threads, the tiles
 // and the walk. A cap of 6 steps stops many of the rays.
 TEST(Renderer, StatsIndependentOfThreadsAndTiles) {
-  RenderFixture fx(test::gridMesh(10, GridSplit::Five, "d", [](const glm::dvec3& p) { return p.x + 2.0 * p.y; }),
-                   constantTf(0.5f));
+  RenderFixture fx(
+      test::gridMesh(10, GridSplit::Five, "d", [](const glm::dvec3& p) { return p.x + 2.0 * p.y; }),
+      constantTf(0.5f));
   Camera cam = test::lookAt({1.3, -1.7, 1.1}, 61, 47, 35.0);
   RenderSettings base = dvrOnly();
   base.maxSteps = 6;
@@ -150,8 +150,8 @@ TEST(Renderer, StatsIndependentOfThreadsAndTiles) {
         s.tileSize = tile;
         RenderStats st;
         fx.renderer->render(cam, s, st);
-        const std::string what = "packets " + std::to_string(packets) + ", tile " + std::to_string(tile) + ", " +
-                                 std::to_string(threads) + " threads";
+        const std::string what = "packets " + std::to_string(packets) + ", tile " + std::to_string(tile) +
+                                 ", " + std::to_string(threads) + " threads";
         EXPECT_EQ(st.rays, ref.rays) << what;
         EXPECT_EQ(st.raysInMesh, ref.raysInMesh) << what;
         EXPECT_EQ(st.cellSteps, ref.cellSteps) << what;
