@@ -111,73 +111,47 @@ struct Kept {
 Kept kept;
 static_assert(std::is_trivially_destructible_v<Kept>, "kept must outlive every operator delete at exit");
 
-void* allocate(std::size_t n) noexcept {
-  if (!big(n)) return std::malloc(n ? n : 1);
-  if (n > SIZE_MAX - kHugePage) return nullptr;
-  const std::size_t size = rounded(n);
-  if (void* p = kept.take(size)) return p;
-  void* p = std::aligned_alloc(kHugePage, size);
-  if (p) madvise(p, size, MADV_HUGEPAGE);  // advice only: where it fails, 4 KB pages as before
-  return p;
-}
-
-void* allocateOrThrow(std::size_t n) {
-  for (;;) {
-    if (void* p = allocate(n)) return p;
-    std::new_handler handler = std::get_new_handler();
-    if (!handler) throw std::bad_alloc();
-    handler();
+// A block of n bytes aligned to align: a big one in huge pages (2 MB-aligned, so any alignment
+// up to that holds: alignas(32) in WalkCell, the walk's records, 48 MB of them for torus64);
+// otherwise malloc's, or aligned_alloc's for an alignment beyond malloc's.
+void* allocate(std::size_t n, std::size_t align) noexcept {
+  if (big(n) && align <= kHugePage) {
+    if (n > SIZE_MAX - kHugePage) return nullptr;
+    const std::size_t size = rounded(n);
+    if (void* p = kept.take(size)) return p;
+    void* p = std::aligned_alloc(kHugePage, size);
+    if (p) madvise(p, size, MADV_HUGEPAGE);  // advice only: where it fails, 4 KB pages as before
+    return p;
   }
-}
-
-void* allocateOrNull(std::size_t n) noexcept {
-  try {
-    return allocateOrThrow(n);
-  } catch (...) {
-    return nullptr;
-  }
-}
-
-// A block of n bytes (as asked of operator new): a big one is kept for reuse.
-void release(void* p, std::size_t n) noexcept {
-  if (p && big(n)) {
-    kept.keep(p, rounded(n));
-    return;
-  }
-  std::free(p);
-}
-
-// The same for a type aligned beyond what malloc gives (alignas(32) in WalkCell, the walk's
-// records: 48 MB of them for torus64, which without these came in 4 kB pages): a big block
-// is 2 MB-aligned already.
-void* allocateAligned(std::size_t n, std::size_t align) noexcept {
-  if (big(n) && align <= kHugePage) return allocate(n);
+  if (align <= alignof(std::max_align_t)) return std::malloc(n ? n : 1);
   if (n > SIZE_MAX - align) return nullptr;
   return std::aligned_alloc(align, (std::max<std::size_t>(n, 1) + align - 1) & ~(align - 1));
 }
 
-void* allocateAlignedOrThrow(std::size_t n, std::size_t align) {
+void* allocateOrThrow(std::size_t n, std::size_t align = alignof(std::max_align_t)) {
   for (;;) {
-    if (void* p = allocateAligned(n, align)) return p;
+    if (void* p = allocate(n, align)) return p;
     std::new_handler handler = std::get_new_handler();
     if (!handler) throw std::bad_alloc();
     handler();
   }
 }
 
-void* allocateAlignedOrNull(std::size_t n, std::size_t align) noexcept {
+void* allocateOrNull(std::size_t n, std::size_t align = alignof(std::max_align_t)) noexcept {
   try {
-    return allocateAlignedOrThrow(n, align);
+    return allocateOrThrow(n, align);
   } catch (...) {
     return nullptr;
   }
 }
 
-void releaseAligned(void* p, std::size_t n, std::size_t align) noexcept {
-  if (align <= kHugePage)
-    release(p, n);
-  else
-    std::free(p);
+// A block of n bytes aligned to align (as asked of operator new): a big one is kept for reuse.
+void release(void* p, std::size_t n, std::size_t align = alignof(std::max_align_t)) noexcept {
+  if (p && big(n) && align <= kHugePage) {
+    kept.keep(p, rounded(n));
+    return;
+  }
+  std::free(p);
 }
 
 }  // namespace
@@ -193,23 +167,23 @@ void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
 void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t n) noexcept { release(p, n); }
 void operator delete[](void* p, std::size_t n) noexcept { release(p, n); }
-void* operator new(std::size_t n, std::align_val_t a) { return allocateAlignedOrThrow(n, std::size_t(a)); }
-void* operator new[](std::size_t n, std::align_val_t a) { return allocateAlignedOrThrow(n, std::size_t(a)); }
+void* operator new(std::size_t n, std::align_val_t a) { return allocateOrThrow(n, std::size_t(a)); }
+void* operator new[](std::size_t n, std::align_val_t a) { return allocateOrThrow(n, std::size_t(a)); }
 void* operator new(std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
-  return allocateAlignedOrNull(n, std::size_t(a));
+  return allocateOrNull(n, std::size_t(a));
 }
 void* operator new[](std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
-  return allocateAlignedOrNull(n, std::size_t(a));
+  return allocateOrNull(n, std::size_t(a));
 }
 void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
 void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
 void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t n, std::align_val_t a) noexcept {
-  releaseAligned(p, n, std::size_t(a));
+  release(p, n, std::size_t(a));
 }
 void operator delete[](void* p, std::size_t n, std::align_val_t a) noexcept {
-  releaseAligned(p, n, std::size_t(a));
+  release(p, n, std::size_t(a));
 }
 
 void photic::keepFreedBlocks(bool on) { kept.setOn(on); }
