@@ -50,21 +50,17 @@ void RenderStats::add(const RenderStats& o) {
   ambiguousExits += o.ambiguousExits;
   earlyTerminated += o.earlyTerminated;
   packetSteps += o.packetSteps;
-  if (o.stepCapRays) {
-    const uint64_t n = stepCapRays;
-    noteStepCap(o.firstStepCapX, o.firstStepCapY, o.firstStepCapTet);
-    stepCapRays = n + o.stepCapRays;
-  }
+  if (o.stepCapRays) noteStepCap(o.firstStepCapX, o.firstStepCapY, o.firstStepCapTet, o.stepCapRays);
   pel.add(o.pel);
 }
 
-void RenderStats::noteStepCap(int x, int y, uint32_t tet) {
+void RenderStats::noteStepCap(int x, int y, uint32_t tet, uint64_t rays) {
   if (!stepCapRays || y < firstStepCapY || (y == firstStepCapY && x < firstStepCapX)) {
     firstStepCapX = x;
     firstStepCapY = y;
     firstStepCapTet = tet;
   }
-  ++stepCapRays;
+  stepCapRays += rays;
 }
 
 struct Renderer::PixelOut {

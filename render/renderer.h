@@ -116,8 +116,9 @@ struct RenderStats {
   uint32_t firstStepCapTet = kBoundary;
   double seconds = 0;
   void add(const RenderStats& o);
-  // One more step-capped ray: counted, and kept as the first if it comes before it in row order.
-  void noteStepCap(int x, int y, uint32_t tet);
+  // More step-capped rays (one, or another count's), the first of them at (x, y) in tet:
+  // counted, and kept as the first if it comes before it in row order.
+  void noteStepCap(int x, int y, uint32_t tet, uint64_t rays = 1);
 };
 
 // Per pixel: colour over the background, and the first isosurface hit.

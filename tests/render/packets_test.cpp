@@ -51,20 +51,7 @@ std::pair<RenderStats, RenderStats> expectSameBits(const Renderer& renderer, con
   EXPECT_EQ(a.lineMask, b.lineMask) << what;
   EXPECT_TRUE(sameBytes(a.lineStrength, b.lineStrength)) << what;
   EXPECT_TRUE(sameBytes(a.lineScaled, b.lineScaled)) << what;
-  EXPECT_EQ(off.isoHits, on.isoHits) << what;
-  EXPECT_EQ(off.pel.evaluations, on.pel.evaluations) << what;
-  EXPECT_EQ(off.pel.lines, on.pel.lines) << what;
-  EXPECT_EQ(off.rays, on.rays) << what;
-  EXPECT_EQ(off.raysInMesh, on.raysInMesh) << what;
-  EXPECT_EQ(off.cellSteps, on.cellSteps) << what;
-  EXPECT_EQ(off.reentries, on.reentries) << what;
-  EXPECT_EQ(off.behindEyeSteps, on.behindEyeSteps) << what;
-  EXPECT_EQ(off.ambiguousExits, on.ambiguousExits) << what;
-  EXPECT_EQ(off.earlyTerminated, on.earlyTerminated) << what;
-  EXPECT_EQ(off.stepCapRays, on.stepCapRays) << what;
-  EXPECT_EQ(off.firstStepCapX, on.firstStepCapX) << what;
-  EXPECT_EQ(off.firstStepCapY, on.firstStepCapY) << what;
-  EXPECT_EQ(off.firstStepCapTet, on.firstStepCapTet) << what;
+  test::expectSameCounts(off, on, what);
   return {off, on};
 }
 

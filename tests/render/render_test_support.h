@@ -1,6 +1,9 @@
 #pragma once
 // Small scenes for the renderer tests: a mesh, its gradients, a transfer function.
+#include <gtest/gtest.h>
+
 #include <memory>
+#include <string>
 
 #include "core/camera.h"
 #include "core/transfer_function.h"
@@ -39,6 +42,25 @@ inline Camera lookAt(glm::dvec3 eye, int w, int h, double fov = 30.0, Projection
                      double orthoHeight = 1.5) {
   glm::dvec3 up = std::abs(glm::normalize(eye).z) > 0.9 ? glm::dvec3(0, 1, 0) : glm::dvec3(0, 0, 1);
   return Camera(p, eye, glm::dvec3(0.0), up, fov, orthoHeight, w, h);
+}
+
+// The counters two renders of one frame share whatever the walk (packets or one ray at a
+// time), the tiles and the threads: all but Embree's queries and the packet steps.
+inline void expectSameCounts(const RenderStats& a, const RenderStats& b, const std::string& what) {
+  EXPECT_EQ(a.isoHits, b.isoHits) << what;
+  EXPECT_EQ(a.pel.evaluations, b.pel.evaluations) << what;
+  EXPECT_EQ(a.pel.lines, b.pel.lines) << what;
+  EXPECT_EQ(a.rays, b.rays) << what;
+  EXPECT_EQ(a.raysInMesh, b.raysInMesh) << what;
+  EXPECT_EQ(a.cellSteps, b.cellSteps) << what;
+  EXPECT_EQ(a.reentries, b.reentries) << what;
+  EXPECT_EQ(a.behindEyeSteps, b.behindEyeSteps) << what;
+  EXPECT_EQ(a.ambiguousExits, b.ambiguousExits) << what;
+  EXPECT_EQ(a.earlyTerminated, b.earlyTerminated) << what;
+  EXPECT_EQ(a.stepCapRays, b.stepCapRays) << what;
+  EXPECT_EQ(a.firstStepCapX, b.firstStepCapX) << what;
+  EXPECT_EQ(a.firstStepCapY, b.firstStepCapY) << what;
+  EXPECT_EQ(a.firstStepCapTet, b.firstStepCapTet) << what;
 }
 
 }  // namespace photic::test

@@ -152,13 +152,7 @@ TEST(Renderer, StatsIndependentOfThreadsAndTiles) {
         fx.renderer->render(cam, s, st);
         const std::string what = "packets " + std::to_string(packets) + ", tile " + std::to_string(tile) +
                                  ", " + std::to_string(threads) + " threads";
-        EXPECT_EQ(st.rays, ref.rays) << what;
-        EXPECT_EQ(st.raysInMesh, ref.raysInMesh) << what;
-        EXPECT_EQ(st.cellSteps, ref.cellSteps) << what;
-        EXPECT_EQ(st.stepCapRays, ref.stepCapRays) << what;
-        EXPECT_EQ(st.firstStepCapX, ref.firstStepCapX) << what;
-        EXPECT_EQ(st.firstStepCapY, ref.firstStepCapY) << what;
-        EXPECT_EQ(st.firstStepCapTet, ref.firstStepCapTet) << what;
+        test::expectSameCounts(ref, st, what);
       }
 }
 
