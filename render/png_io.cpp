@@ -33,8 +33,8 @@ void onWarning(png_structp, png_const_charp) {}
 // was set to), all bands but the last ending with a sync flush on a byte boundary, so that
 // their concatenation behind a zlib header, with the Adler-32 of all the rows combined from
 // the bands', is one zlib stream. The bands are fixed by the rows, not by the threads: the
-// same file whatever the thread count. Each band starts with an empty window, which costs
-// 0.1-1 % in file size.
+// same file whatever the thread count. Each band starts with an empty window: files within
+// 1.5 % of one stream's.
 constexpr int kBandRows = 32;
 
 void put32(std::string& out, uint32_t v) {
@@ -65,15 +65,16 @@ struct BandScratch {
   }
 };
 
+// The bytes rows [y0, y1) take filtered: a filter byte, then the row's.
+size_t filteredBytes(int width, int y0, int y1) { return size_t(y1 - y0) * (size_t(width) * 4 + 1); }
+
 // Rows [y0, y1) filtered (a Sub filter byte, then each byte less the one 4 before it) and
-// deflated into out; their Adler-32 and length in adler and length. False if zlib fails (out
-// of memory).
-bool deflateBand(int width, int y0, int y1, bool last, const uint8_t* rgba, std::string& out, uLong& adler,
-                 size_t& length) {
+// deflated into out; their Adler-32 in adler. False if zlib fails (out of memory).
+bool deflateBand(int width, int y0, int y1, bool last, const uint8_t* rgba, std::string& out, uLong& adler) {
   thread_local BandScratch scratch;
   BandScratch& b = scratch;
   const size_t rowBytes = size_t(width) * 4;
-  const size_t rawBytes = size_t(y1 - y0) * (rowBytes + 1);
+  const size_t rawBytes = filteredBytes(width, y0, y1);
   if (b.raw.size() < rawBytes) b.raw.resize(rawBytes);
   for (int y = y0; y < y1; ++y) {
     uint8_t* r = b.raw.data() + size_t(y - y0) * (rowBytes + 1);
@@ -83,7 +84,6 @@ bool deflateBand(int width, int y0, int y1, bool last, const uint8_t* rgba, std:
     for (size_t i = 4; i < rowBytes; ++i) r[1 + i] = uint8_t(src[i] - src[i - 4]);
   }
   adler = adler32(adler32(0L, Z_NULL, 0), b.raw.data(), uInt(rawBytes));
-  length = rawBytes;
   if (!b.ready) {
     if (deflateInit2(&b.z, 3, Z_DEFLATED, -15, 8, Z_FILTERED) != Z_OK) return false;
     b.ready = true;
@@ -112,17 +112,17 @@ std::string encodePng(int width, int height, const uint8_t* rgba,
   const size_t bandCount = static_cast<size_t>(bands);
   std::vector<std::string> data(bandCount);
   std::vector<uLong> adler(bandCount);
-  std::vector<size_t> length(bandCount);
   std::atomic<bool> failed{false};
   tbb::parallel_for(0, bands, [&](int b) {
     const int y0 = b * kBandRows, y1 = std::min(height, y0 + kBandRows);
-    if (!deflateBand(width, y0, y1, b == bands - 1, rgba, data[size_t(b)], adler[size_t(b)],
-                     length[size_t(b)]))
-      failed.store(true);
+    if (!deflateBand(width, y0, y1, b == bands - 1, rgba, data[size_t(b)], adler[size_t(b)])) failed.store(true);
   });
   if (failed.load()) return "out of memory (zlib)";
   uLong total = adler[0];
-  for (size_t b = 1; b < data.size(); ++b) total = adler32_combine(total, adler[b], z_off_t(length[b]));
+  for (int b = 1; b < bands; ++b) {
+    const int y0 = b * kBandRows, y1 = std::min(height, y0 + kBandRows);
+    total = adler32_combine(total, adler[size_t(b)], z_off_t(filteredBytes(width, y0, y1)));
+  }
   file.assign("\x89PNG\r\n\x1a\n", 8);
   std::string ihdr;
   put32(ihdr, uint32_t(width));
