@@ -38,6 +38,12 @@ struct alignas(kW * 4) Lanes {
   U piece;         // the TF piece of sIn
   F segS, segLen;  // the last vector step's segment: its start scalar and length
   PieceSlots p;    // its record
+  // The lanes that cross an isosurface in the last vector step (isoBits there): where their
+  // segment started (depth, scalar, the entry point's ids and weights) and its cell.
+  F isoT, isoS;
+  U isoTet;
+  U isoPg[3];
+  F isoPw[3];
 };
 
 // A piece per lane in registers.
@@ -300,6 +306,32 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
     }
     parked.clear();
   };
+  // A ray paused in a segment whose next cell the vector step had taken (Walk::tail): the
+  // rest of that segment, as walkStep would have integrated it. Returns false where the ray
+  // ends (early termination), else true, with outs(i).paused where it pauses again.
+  auto resume = [&](int i) {
+    Walk& w = walks(i);
+    const Segment g{w.tailTet, w.tailT, w.tailS, w.tIn, w.sIn,
+                    0.0f, w.tailS, w.tStart, &w.tailPIn, &w.pIn, &w.frame};
+    float ta = w.resumeT, sa = w.resumeS;
+    int piece = -1;
+    const int paused =
+        integrateSegment<kVolume, kIso>(s, view, g, w.resumeIso, ta, sa, piece, w.acc, outs(i), stats);
+    if (paused >= 0) {
+      w.resumeIso = paused;
+      w.resumeT = ta;
+      w.resumeS = sa;
+      return true;
+    }
+    w.tail = false;
+    w.resumeIso = -1;
+    if (w.acc.a >= s.earlyTermination) {
+      ++stats.earlyTerminated;
+      return false;
+    }
+    w.piece = piece;
+    return true;
+  };
   // The parked tests run once the tile's pixels run out (fill), all at once: with a run
   // every 16 parked, walking and testing took turns, and the lines cost 1.3-1.6x as much.
   auto park = [&](int i) { parked.push_back(pixel[i]); };
@@ -308,10 +340,14 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
   bool revive = false;
   auto fill = [&](int i) {
     for (;;) {
-      // A ray whose test is done takes the tet it paused in again, from the surface on.
+      // A ray whose test is done goes on from the surface: the rest of the segment it paused
+      // in (resume), or the tet it paused in again (walkStep).
       while (readyNext < ready.size()) {
         pixel[i] = ready[readyNext++];
-        if (walkStep<kVolume, kIso, false, false>(walks(i), s, view, region, entry, outs(i), stats, nullptr)) {
+        const bool goesOn = walks(i).tail ? resume(i)
+                                          : walkStep<kVolume, kIso, false, false>(walks(i), s, view, region,
+                                                                                  entry, outs(i), stats, nullptr);
+        if (goesOn) {
           if (!outs(i).paused) {
             toLane(i);
             return true;
@@ -452,12 +488,18 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
     ok = land(ok, cmp<_CMP_GT_OQ>(tOut, tStart));   // in front of the eye
     ok = land(ok, cmp<_CMP_NLT_UQ>(tIn, tStart));   // not clipped at the eye
     const vm accOk = cmp<_CMP_LT_OQ>(acc[3], et);   // composited at all
+    // isoGeo: the lanes whose segment crosses an isovalue. The vector step takes their next
+    // cell all the same, and their hits and integral are integrateSegment's below, as walkStep
+    // has them (a ray that pauses there for its line test resumes the segment, Walk::tail).
+    vm isoGeo = mnone();
     if constexpr (kIso) {
-      // A segment that crosses an isovalue is walkStep's (the hit's shading, the line test).
+      vm crosses = mnone();
       for (int k = 0; k < isoCount; ++k) {
         const vf value = c(s.isosurfaces[size_t(k)].value);
-        ok = landnot(ok, lxor(cmp<_CMP_GE_OQ>(sIn, value), cmp<_CMP_GE_OQ>(sOut, value)));
+        crosses = lor(crosses, lxor(cmp<_CMP_GE_OQ>(sIn, value), cmp<_CMP_GE_OQ>(sOut, value)));
       }
+      isoGeo = land(ok, crosses);
+      ok = landnot(ok, crosses);
     }
     // okGeo: the lanes whose next cell the vector step takes (the walk's tests, not the
     // integral's); ok: those of them whose segment it integrates too. The next cell is
@@ -474,7 +516,8 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
       // across one control point into the next piece; anything else is walkStep's.
       const vf len = sub(tOut, tIn);
       ok = land(ok, cmp<_CMP_GT_OQ>(len, zero));
-      okGeo = ok;
+      isoGeo = land(isoGeo, land(cmp<_CMP_GT_OQ>(len, zero), accOk));
+      okGeo = lor(ok, isoGeo);
       ok = land(ok, accOk);
       store(L.segS, sIn);
       store(L.segLen, len);
@@ -512,10 +555,23 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
       done = land(ok, cmp<_CMP_GE_OQ>(acc[3], et));
     } else {
       ok = land(ok, accOk);
-      okGeo = ok;
+      isoGeo = land(isoGeo, accOk);
+      okGeo = lor(ok, isoGeo);
     }
     const vm moved = landnot(ok, done);
-    const unsigned geoBits = bits(okGeo);
+    const unsigned geoBits = bits(okGeo), isoBits = bits(isoGeo);
+    if constexpr (kIso) {
+      if (isoBits) {
+        // What the commit below overwrites and integrateSegment needs: the segment's start.
+        store(L.isoT, tIn);
+        store(L.isoS, sIn);
+        storei(L.isoTet, tet);
+        for (int k = 0; k < 3; ++k) {
+          storei(L.isoPg[k], ldi(L.pg[k]));
+          store(L.isoPw[k], ld(L.pw[k]));
+        }
+      }
+    }
 
     // Commit what the vector step did: the colour for the lanes ok; the step count, the next
     // cell and the ring for the lanes okGeo (walkStep's ring update, per lane; of those, the
@@ -563,9 +619,61 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
       finish(i);
       if (!fill(i)) live &= ~(1u << i);
     }
-    // The other live lanes: this step by walkStep(), or for the lanes okGeo its segment alone.
+    // The other live lanes: this step by walkStep(), or for the lanes okGeo its segment alone
+    // (with its isosurface hits for the lanes of isoBits).
     for (uint32_t m = bits(lv) & ~okBits; m; m &= m - 1) {
       const int i = __builtin_ctz(m);
+      if constexpr (kIso) {
+        if (isoBits & (1u << i)) {
+          // The lane holds the next cell already; the segment's hits and integral as walkStep
+          // has them.
+          ++stats.cellSteps;
+          FacePoint pIn, pOut;
+          RayFrame frame;
+          for (int k = 0; k < 3; ++k) {
+            pIn.g[k] = uint32_t(L.isoPg[k][i]);
+            pIn.w[k] = L.isoPw[k][i];
+            pOut.g[k] = uint32_t(L.pg[k][i]);
+            pOut.w[k] = L.pw[k][i];
+            frame.o[k] = L.o[k][i];
+            frame.u[k] = L.u[k][i];
+            frame.v[k] = L.v[k][i];
+            frame.d[k] = L.d[k][i];
+          }
+          const Segment g{uint32_t(L.isoTet[i]), L.isoT[i], L.isoS[i], L.tIn[i], L.sIn[i], 0.0f, L.isoS[i],
+                          L.tStart[i], &pIn, &pOut, &frame};
+          glm::vec4 a(L.acc[0][i], L.acc[1][i], L.acc[2][i], L.acc[3][i]);
+          int piece = L.piece[i];
+          float ta = g.tIn, sa = g.sIn;
+          const int paused = integrateSegment<kVolume, kIso>(s, view, g, 0, ta, sa, piece, a, outs(i), stats);
+          if (paused >= 0) {
+            // The rest of the segment once the test is done (resume()).
+            fromLane(i);
+            Walk& w = walks(i);
+            w.tail = true;
+            w.tailTet = g.tet;
+            w.tailT = g.tIn;
+            w.tailS = g.sIn;
+            w.tailPIn = pIn;
+            w.resumeIso = paused;
+            w.resumeT = ta;
+            w.resumeS = sa;
+            w.acc = a;
+            park(i);
+            if (!fill(i)) live &= ~(1u << i);
+          } else if (a.a >= s.earlyTermination) {
+            fromLane(i);
+            walks(i).acc = a;
+            ++stats.earlyTerminated;
+            finish(i);
+            if (!fill(i)) live &= ~(1u << i);
+          } else {
+            for (int k = 0; k < 4; ++k) L.acc[k][i] = a[k];
+            if constexpr (kVolume) putPiece(i, piece, L.sIn[i]);
+          }
+          continue;
+        }
+      }
       if constexpr (kVolume) {
         if (geoBits & (1u << i)) {
           // walkStep's integral of a segment in front of the eye without isosurface

@@ -338,6 +338,14 @@ struct Renderer::Walk {
   // and resumeS on, and acc as the test left it (nothing counted twice). -1: not paused.
   int resumeIso = -1;
   float resumeT = 0.0f, resumeS = 0.0f;
+  // Paused where the packet walk's vector step had taken the next cell already (the lanes of
+  // its isoBits): the walk is in that cell, and the paused segment is the last cell's, from
+  // (tailT, tailS) by tailPIn to (tIn, sIn) by pIn; the packet walk resumes it from resumeIso,
+  // resumeT and resumeS by integrateSegment, not walkStep.
+  bool tail = false;
+  uint32_t tailTet = kBoundary;
+  float tailT = 0.0f, tailS = 0.0f;
+  FacePoint tailPIn;
   bool reentry = false;
   bool rasterEntry = false;  // entered first by the raster's face (PixelOut::firstFace)
   FacePoint pIn;       // the entry point by vertex ids and weights (isosurface normals)
@@ -381,6 +389,67 @@ template <bool kIso>
   return true;
 }
 
+// One cell's segment as integrateSegment() takes it: the cell, where the ray enters and leaves
+// it (depth, scalar; fa: the part before the eye, 0 unless clipped there), the scalar the
+// isosurfaces' order follows, the eye, the entry and exit points by vertex ids and weights,
+// and the ray's frame.
+struct Renderer::Segment {
+  uint32_t tet;
+  float tIn, sIn, tOut, sOut, fa, saFirst, tStart;
+  const FacePoint* pIn;
+  const FacePoint* pOut;
+  const RayFrame* frame;
+};
+
+// A segment's isosurface crossings from firstIso on, in ray order, and its integral from
+// (ta, sa) on, into acc: walkStep's, and the packet walk's for the lanes whose next cell its
+// vector step took. Returns -1, or where the ray pauses for a line test (PixelOut::paused):
+// the isosurface to resume from, with (ta, sa) at the hit and acc as it was before it.
+template <bool kVolume, bool kIso>
+[[gnu::always_inline]] inline int Renderer::integrateSegment(const RenderSettings& s, const View& view,
+                                                             const Segment& g, int firstIso, float& ta,
+                                                             float& sa, int& piece, glm::vec4& acc,
+                                                             PixelOut& out, RenderStats& stats) const {
+  const float earlyTermination = s.earlyTermination;
+  const bool table = s.integrator == Integrator::Table;
+  if constexpr (kIso) {
+    // Isosurface crossings in this segment, in ray order; (s >= value) decides the side,
+    // so a vertex exactly at the isovalue is crossed once.
+    const int isoCount = static_cast<int>(s.isosurfaces.size());
+    const float segLen = g.tOut - g.tIn;
+    const bool up = g.sOut > g.saFirst;
+    for (int k = firstIso; k < isoCount && acc.a < earlyTermination; ++k) {
+      const int isoIndex = up ? k : isoCount - 1 - k;
+      const float value = s.isosurfaces[size_t(isoIndex)].value;
+      if ((sa >= value) == (g.sOut >= value)) continue;
+      const float f = std::clamp((value - g.sIn) / (g.sOut - g.sIn), g.fa, 1.0f);
+      const float tHit = g.tIn + f * segLen;
+      if constexpr (kVolume)
+        composite(acc, table ? pre_.segment(sa, value, tHit - ta) : pre_.segmentExact(sa, value, tHit - ta));
+      // The gradients from the line test's vertex records (the same values as the mesh's).
+      const glm::vec4* vertexData = pel_.vertexData();
+      glm::vec3 grad(0.0f);
+      for (int k2 = 0; k2 < 3; ++k2) {
+        grad += (1.0f - f) * g.pIn->w[k2] * glm::vec3(vertexData[g.pIn->g[k2]]);
+        grad += f * g.pOut->w[k2] * glm::vec3(vertexData[g.pOut->g[k2]]);
+      }
+      const RayFrame& fr = *g.frame;
+      const bool paused = isoHit(
+          s, view, IsoHit{g.tet, isoIndex, tHit, grad, fr.o, fr.u, fr.v, fr.d, g.tStart}, acc, out, stats);
+      ta = tHit;
+      sa = value;
+      piece = -1;
+      if (paused) return k + 1;
+    }
+  }
+  if constexpr (kVolume) {
+    if (acc.a < earlyTermination)
+      composite(acc, table ? pre_.segment(sa, g.sOut, g.tOut - ta, piece)
+                           : pre_.segmentExact(sa, g.sOut, g.tOut - ta));
+  }
+  return -1;
+}
+
 // One cell: the exit face, the segment's integral (and isosurface crossings), and the next
 // cell (or the next entry found by Embree). False when the ray is done.
 template <bool kVolume, bool kIso, bool kLog, bool kChords>
@@ -391,7 +460,6 @@ template <bool kVolume, bool kIso, bool kLog, bool kChords>
   RayVertex* const r = w.r;
   float* const e = w.e;
   const float earlyTermination = s.earlyTermination;
-  const bool table = s.integrator == Integrator::Table;
   const bool resuming = w.resumeIso >= 0;
   if (!resuming && ++w.steps > s.maxSteps) {
     out.stepCap = true;
@@ -451,44 +519,16 @@ template <bool kVolume, bool kIso, bool kLog, bool kChords>
       w.resumeIso = -1;
       w.piece = -1;
     }
-    if constexpr (kIso) {
-      // Isosurface crossings in this segment, in ray order; (s >= value) decides the side,
-      // so a vertex exactly at the isovalue is crossed once.
-      const int isoCount = static_cast<int>(s.isosurfaces.size());
-      const float segLen = tOut - tIn;
-      const bool up = sOut > saFirst;
-      for (int k = firstIso; k < isoCount && acc.a < earlyTermination; ++k) {
-        const int isoIndex = up ? k : isoCount - 1 - k;
-        const float value = s.isosurfaces[size_t(isoIndex)].value;
-        if ((sa >= value) == (sOut >= value)) continue;
-        const float f = std::clamp((value - sIn) / (sOut - sIn), fa, 1.0f);
-        const float tHit = tIn + f * segLen;
-        if constexpr (kVolume)
-          composite(acc, table ? pre_.segment(sa, value, tHit - ta) : pre_.segmentExact(sa, value, tHit - ta));
-        // The gradients from the line test's vertex records (the same values as the mesh's).
-        const glm::vec4* vertexData = pel_.vertexData();
-        glm::vec3 grad(0.0f);
-        for (int k2 = 0; k2 < 3; ++k2) {
-          grad += (1.0f - f) * w.pIn.w[k2] * glm::vec3(vertexData[w.pIn.g[k2]]);
-          grad += f * pOut.w[k2] * glm::vec3(vertexData[pOut.g[k2]]);
-        }
-        if (isoHit(s, view, IsoHit{w.tet, isoIndex, tHit, grad, w.frame.o, w.frame.u, w.frame.v, w.frame.d, tStart},
-                   acc, out, stats)) {
-          // Paused for the line test: the tet again from this hit once it is done.
-          w.resumeIso = k + 1;
-          w.resumeT = tHit;
-          w.resumeS = value;
-          w.acc = acc;
-          return true;
-        }
-        ta = tHit;
-        sa = value;
-        w.piece = -1;
-      }
-    }
-    if constexpr (kVolume) {
-      if (acc.a < earlyTermination)
-        composite(acc, table ? pre_.segment(sa, sOut, tOut - ta, w.piece) : pre_.segmentExact(sa, sOut, tOut - ta));
+    const Segment g{w.tet, tIn, sIn, tOut, sOut, fa, saFirst, tStart, &w.pIn, &pOut, &w.frame};
+    const int paused =
+        integrateSegment<kVolume, kIso>(s, view, g, firstIso, ta, sa, w.piece, acc, out, stats);
+    if (paused >= 0) {
+      // Paused for the line test: the tet again from this hit once it is done.
+      w.resumeIso = paused;
+      w.resumeT = ta;
+      w.resumeS = sa;
+      w.acc = acc;
+      return true;
     }
     if (acc.a >= earlyTermination) {
       ++stats.earlyTerminated;

@@ -266,6 +266,12 @@ class Renderer {
   // that face when already computed (NaN: computed here).
   template <bool kIso>
   void enterFace(Walk& w, double planeT = NAN) const;
+  // A cell's segment (renderer.cpp), its isosurface crossings and its integral: walkStep's,
+  // and the packet walk's for the lanes whose next cell its vector step took.
+  struct Segment;
+  template <bool kVolume, bool kIso>
+  int integrateSegment(const RenderSettings& s, const View& view, const Segment& g, int firstIso, float& ta,
+                       float& sa, int& piece, glm::vec4& acc, PixelOut& out, RenderStats& stats) const;
   template <bool kVolume, bool kIso, bool kLog, bool kChords>
   bool walkStep(Walk& w, const RenderSettings& s, const View& view, const WalkRegion* region, const EntryScene& entry,
                 PixelOut& out, RenderStats& stats, std::vector<TraceStep>* log) const;

@@ -240,6 +240,13 @@ TEST(Packets, SameFrameWithIsosurfacesAndLines) {
                                                 "lines, translucent surfaces, rays paused for their tests");
   EXPECT_GT(paused.pel.lines, 100u);
   EXPECT_GT(paused.pel.evaluations, batched.pel.evaluations);
+  // Two surfaces close together: many cells' segments cross both, so rays pause twice in one
+  // segment, also where the vector step took the next cell before the first test (Walk::tail).
+  RenderSettings close = lines;
+  close.isosurfaces[1].value = 0.004f;
+  expectSameFrame(*fx.renderer, near, close, "lines, two close translucent surfaces");
+  expectSameBits(*fx.renderer, near, close, &RenderSettings::pelBatch,
+                 "lines, two close translucent surfaces, rays paused for their tests");
   // Tiles above 64x64 pixels keep no per-pixel walks: their rays do not pause, the tests run
   // where they meet the surfaces.
   RenderSettings big = lines;
