@@ -1,12 +1,14 @@
-// The photic executable's operator new and delete: blocks of 4 MB and more (a mesh's arrays,
-// the file bytes a loader parses, a frame's layers and raster), and those from 2 MB that whole
-// huge pages hold with at most an eighth to spare (big()), come 2 MB-aligned and advised for
-// transparent huge pages (madvise MADV_HUGEPAGE); the rest are malloc's as before. Where
-// the kernel's THP mode is "madvise" (as on the machine of docs/performance.md) only advised
-// memory gets huge pages, and there the first touch of a 4 KB page costs about 11 us: 64 MB
-// took 177-183 ms to fill the first time, 7-9 ms in huge pages. In mode "always" the advice
-// changes nothing, in "never" it is ignored. The aligned forms (types aligned beyond 16
-// bytes) get the same blocks.
+// The photic executable's operator new and delete: blocks of 1 MB and more (a mesh's arrays,
+// the file bytes a loader parses and its per-cell arrays, a frame's layers and raster; big())
+// come 2 MB-aligned, rounded up to whole huge pages, and advised for transparent huge pages
+// (madvise MADV_HUGEPAGE); the rest are malloc's as before. Where the kernel's THP mode is
+// "madvise" (as on the machine of docs/performance.md) only advised memory gets huge pages,
+// and there the first touch of a 4 KB page costs about 8-11 us, of a 2 MB one about 90 us
+// (0.18 us per 4 KB): 64 MB took 177-183 ms to fill the first time, 7-9 ms in huge pages. So
+// even a block of 1 MB, which a huge page holds with 1 MB to spare, is filled 10x faster
+// that way (docs/performance.md item 44). In mode "always" the advice changes nothing, in
+// "never" it is ignored. The aligned forms (types aligned beyond 16 bytes) get the same
+// blocks.
 //
 // While keepFreedBlocks(true) holds, a big block freed is kept (up to kKeptBlocks of them,
 // kKeptBytes in all) for the next request of the same rounded size, so that a frame's layers
@@ -33,15 +35,17 @@ namespace {
 
 constexpr std::size_t kHugePage = std::size_t(2) << 20;
 constexpr std::size_t kHugeFrom = std::size_t(4) << 20;
+constexpr std::size_t kBigFrom = std::size_t(1) << 20;  // big()
 constexpr int kKeptBlocks = 16;
 constexpr std::size_t kKeptBytes = std::size_t(128) << 20;
 
 std::size_t rounded(std::size_t n) { return (n + kHugePage - 1) & ~(kHugePage - 1); }
 
-// Whether a block of n bytes comes in huge pages: from kHugeFrom, and from 2 MB where rounding
-// it up to whole huge pages adds at most an eighth (an array of 513 k 8-byte values, 3.9 MB,
-// one per cell of Oxygen Post, came in 4 kB pages: docs/performance.md item 42).
-bool big(std::size_t n) { return n >= kHugeFrom || (n >= kHugePage && rounded(n) - n <= n / 8); }
+// Whether a block of n bytes comes in huge pages: from 1 MB. A 1 MB block rounded up to 2 MB
+// costs a huge page's zeroing (about 90 us) where its 256 pages of 4 KB cost 2 ms to fault
+// in, and at most 1 MB of memory more while it lives; from 256 kB the peak memory of a small
+// mesh's render rose by a quarter for no time gained (docs/performance.md item 44).
+bool big(std::size_t n) { return n >= kBigFrom; }
 
 // The freed big blocks kept, oldest first. A plain array under a mutex that is constant-
 // initialised: usable from the first allocation in the process to the last.
@@ -188,7 +192,8 @@ void operator delete[](void* p, std::size_t n, std::align_val_t a) noexcept {
 
 void photic::keepFreedBlocks(bool on) { kept.setOn(on); }
 
-// The other blocks (below kHugeFrom) from malloc's heaps, not each in its own mapping, and freed heap
+// The other blocks (below kHugeFrom) from malloc's heaps, not each in its own mapping (the big
+// ones among them 2 MB-aligned, as above), and freed heap
 // memory kept up to kKeptBytes: glibc's default maps blocks from 128 kB (a threshold it raises
 // as mapped blocks are freed) and returns the pages of each when it is freed, so that the
 // next block of that size is faulted in again, 4 kB at a time (about 9 us a page on the machine

@@ -34,14 +34,29 @@ TEST(HugePages, BigBlocksAreAlignedToHugePages) {
   // A vector's storage is such a block too.
   std::vector<float> v(2 * kMB);
   EXPECT_EQ(reinterpret_cast<uintptr_t>(v.data()) % (2 * kMB), 0u);
-  // From 2 MB, blocks that whole huge pages hold with at most an eighth to spare: 2 MB, and an
-  // array of 513 k 8-byte values (3.9 MB).
-  for (size_t n : {2 * kMB, size_t(513375) * 8, 4 * kMB - 1}) {
+  // From 1 MB, whatever whole huge pages hold to spare: 1 MB (rounded up to 2 MB), 2 MB, just
+  // under 3 MB, and an array of 513 k 8-byte values (3.9 MB).
+  for (size_t n : {kMB, kMB + 1, 2 * kMB, 3 * kMB - 5, size_t(513375) * 8, 4 * kMB - 1}) {
     void* p = ::operator new(n);
     EXPECT_EQ(reinterpret_cast<uintptr_t>(p) % (2 * kMB), 0u) << n;
     std::memset(p, 0x5A, n);
     ::operator delete(p, n);
   }
+}
+
+TEST(HugePages, SmallBlocksAreMallocs) {
+  PHOTIC_SKIP_UNDER_SANITIZERS();
+  // Below 1 MB: malloc's blocks, not aligned to huge pages (with eight of them, one at least
+  // is not by chance).
+  const size_t n = kMB - 4096;
+  std::vector<void*> blocks;
+  bool allAligned = true;
+  for (int i = 0; i < 8; ++i) {
+    blocks.push_back(::operator new(n));
+    allAligned = allAligned && reinterpret_cast<uintptr_t>(blocks.back()) % (2 * kMB) == 0;
+  }
+  EXPECT_FALSE(allAligned);
+  for (void* p : blocks) ::operator delete(p, n);
 }
 
 TEST(HugePages, FreedBlocksServeTheNextRequestOfTheSameSizeWhileKept) {
