@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.20)
-project(photic VERSION 0.1.0 LANGUAGES CXX)
+project(photic VERSION 0.1.0 LANGUAGES CXX ASM)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -32,7 +32,7 @@ endif()
 # cli/huge_pages.cpp: the same allocation of big blocks as the photic executable.
 add_executable(photic_profile_frame bench/profile_frame.cpp cli/scene_setup.cpp cli/exit_code.cpp cli/huge_pages.cpp)
 target_include_directories(photic_profile_frame PRIVATE ${CMAKE_SOURCE_DIR})
-target_link_libraries(photic_profile_frame PRIVATE photic::render photic_warnings)
+target_link_libraries(photic_profile_frame PRIVATE photic::render photic_psi_table photic_warnings)
 
 # Micro-benchmarks of the inner loops (Google Benchmark; bench/micro.cpp says what they time).
 find_package(benchmark QUIET)
@@ -40,5 +40,5 @@ if(benchmark_FOUND)
   add_executable(photic_micro bench/micro.cpp cli/scene_setup.cpp cli/exit_code.cpp cli/huge_pages.cpp)
   target_include_directories(photic_micro PRIVATE ${CMAKE_SOURCE_DIR})
   target_compile_definitions(photic_micro PRIVATE PHOTIC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-  target_link_libraries(photic_micro PRIVATE photic::render benchmark::benchmark photic_warnings)
+  target_link_libraries(photic_micro PRIVATE photic::render photic_psi_table benchmark::benchmark photic_warnings)
 endif()

@@ -10,4 +10,5 @@ if(PHOTIC_MPI)
 endif()
 
 add_executable(photic ${PHOTIC_CLI_SOURCES})
-target_link_libraries(photic PRIVATE photic_sweep_mpi photic::render CLI11::CLI11 photic_warnings)
+# photic_psi_table: the Psi table of the default size as the build computed it (core/psi_table).
+target_link_libraries(photic PRIVATE photic_sweep_mpi photic::render photic_psi_table CLI11::CLI11 photic_warnings)

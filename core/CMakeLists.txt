@@ -5,3 +5,4 @@ target_include_directories(photic_core PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_BI
 target_link_libraries(photic_core PUBLIC glm::glm TBB::tbb nlohmann_json::nlohmann_json photic_options
                       PRIVATE photic_warnings)
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/version.h.in ${PROJECT_BINARY_DIR}/generated/core/version.h @ONLY)
+add_subdirectory(psi_table)

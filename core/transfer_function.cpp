@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 #include <map>
 #include <mutex>
@@ -217,6 +218,38 @@ PreIntegrator::PreIntegrator(TransferFunction tf, int tableSize) : tf_(std::move
   psiData_ = psi_->data();
 }
 
+// The build's table (core/psi_table/psi_table.S.in), where the executable links it; weak
+// references, so null where it does not.
+extern "C" {
+extern const float photic_psi_table[] __attribute__((weak));
+extern const float photic_psi_table_end[] __attribute__((weak));
+}
+
+const float* PreIntegrator::builtPsiTable(int n) {
+  const float* begin = photic_psi_table;
+  const float* end = photic_psi_table_end;
+  if (n != kBuiltPsiSize || !begin || !end || end - begin != std::ptrdiff_t(n) * n) return nullptr;
+  return begin;
+}
+
+std::vector<float> PreIntegrator::computePsiTable(int n) {
+  std::vector<float> psi(static_cast<size_t>(n) * n, 0.0f);
+  // Node n-1 is tauD = infinity on that axis, where Psi -> 0 (left at 0). In a context of its
+  // own: a caller's cancelled task group (prepareScene computes the table in one while the
+  // mesh loads) must not cut the loop short and leave a table half made in the cache.
+  tbb::task_group_context own(tbb::task_group_context::isolated);
+  tbb::parallel_for(
+      0, n - 1,
+      [&](int j) {
+        const double tb = tauDOfCoord(double(j) / (n - 1));
+        for (int i = 0; i < n - 1; ++i)
+          psi[static_cast<size_t>(j) * n + i] =
+              static_cast<float>(psiExact(tauDOfCoord(double(i) / (n - 1)), tb));
+      },
+      own);
+  return psi;
+}
+
 std::shared_ptr<const std::vector<float>> PreIntegrator::psiTableOfSize(int n) {
   // Weak references: a table lives while a PreIntegrator holds it (a sweep builds the next
   // frame's before it drops the last one's), so sizes no longer used are freed (4096 is 64 MB).
@@ -228,22 +261,12 @@ std::shared_ptr<const std::vector<float>> PreIntegrator::psiTableOfSize(int n) {
     if (it != tables.end())
       if (auto table = it->second.lock()) return table;
   }
-  // Computed without the lock held (the parallel loop's thread may run another task that
-  // asks for a table); two threads asking at once for a new size both compute it, the same.
-  auto psi = std::make_shared<std::vector<float>>(static_cast<size_t>(n) * n, 0.0f);
-  // Node n-1 is tauD = infinity on that axis, where Psi -> 0 (left at 0). In a context of its
-  // own: a caller's cancelled task group (prepareScene computes the table in one while the
-  // mesh loads) must not cut the loop short and leave a table half made in the cache.
-  tbb::task_group_context own(tbb::task_group_context::isolated);
-  tbb::parallel_for(
-      0, n - 1,
-      [&](int j) {
-        const double tb = tauDOfCoord(double(j) / (n - 1));
-        for (int i = 0; i < n - 1; ++i)
-          (*psi)[static_cast<size_t>(j) * n + i] =
-              static_cast<float>(psiExact(tauDOfCoord(double(i) / (n - 1)), tb));
-      },
-      own);
+  // Made without the lock held (the parallel loop's thread may run another task that asks
+  // for a table); two threads asking at once for a new size both make it, the same. The
+  // build's table of the default size is copied (0.1 ms), not computed (35 ms of CPU).
+  const float* built = builtPsiTable(n);
+  auto psi = std::make_shared<std::vector<float>>(built ? std::vector<float>(built, built + size_t(n) * size_t(n))
+                                                        : computePsiTable(n));
   std::lock_guard<std::mutex> lock(mutex);
   std::weak_ptr<const std::vector<float>>& slot = tables[n];
   if (auto table = slot.lock()) return table;

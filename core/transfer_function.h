@@ -96,8 +96,19 @@ class PreIntegrator {
 
   // The Psi table of size n (psi_ below), shared by every PreIntegrator of that size while
   // one of them, or a holder of what this returns, keeps it: a scene's preparation computes
-  // it while the mesh loads (it does not depend on the mesh or the TF).
+  // it while the mesh loads (it does not depend on the mesh or the TF). Of size
+  // kBuiltPsiSize, in an executable that embeds the build's table (builtPsiTable), a copy of
+  // that one.
   static std::shared_ptr<const std::vector<float>> psiTableOfSize(int n);
+  // The table of size n computed (row j: tau_b D at coordinate j / (n - 1), column i: tau_f D;
+  // node n - 1, tau D infinite, left at 0), in parallel.
+  static std::vector<float> computePsiTable(int n);
+  // The default table size (RenderSettings::tableSize), whose table the build computes once
+  // (core/psi_table) and the executables embed.
+  static constexpr int kBuiltPsiSize = 512;
+  // That table where this executable embeds it (photic, the tests, the benchmarks), else null
+  // (photic_psi_gen itself); null for every other n.
+  static const float* builtPsiTable(int n);
 
  private:
   template <bool kExact>

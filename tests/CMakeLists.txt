@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 file(GLOB_RECURSE PHOTIC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(photic_tests ${PHOTIC_TEST_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/test_support.cpp)
-target_link_libraries(photic_tests PRIVATE photic::render GTest::gtest_main photic_warnings)
+target_link_libraries(photic_tests PRIVATE photic::render photic_psi_table GTest::gtest_main photic_warnings)
 target_include_directories(photic_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(photic_tests PRIVATE
   PHOTIC_DATASETS_DIR="${PHOTIC_DATASETS_DIR}"

@@ -1,6 +1,7 @@
 // Partial pre-integration (Moreland and Angel 2004) against exact and brute-force integrals.
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <iostream>
 #include <limits>
 #include <random>
@@ -70,6 +71,21 @@ TEST(PreIntegrationPsi, ExactMatchesQuadrature) {
       EXPECT_NEAR(PreIntegrator::psiExact(a, b), ref, 1e-9) << "a=" << a << " b=" << b;
     }
   std::cout << "[ psiExact ] max |exact - Simpson(1e5)| = " << worst << "\n";
+}
+
+// The table of the default size comes from the build (core/psi_table), embedded in this
+// executable as in photic: it must be the one computePsiTable makes, bit for bit, and what
+// psiTableOfSize gives; other sizes are computed.
+TEST(PreIntegrationPsi, TheBuiltTableIsTheComputedOne) {
+  const int n = PreIntegrator::kBuiltPsiSize;
+  const float* built = PreIntegrator::builtPsiTable(n);
+  ASSERT_NE(built, nullptr) << "photic_tests links photic_psi_table";
+  const std::vector<float> computed = PreIntegrator::computePsiTable(n);
+  ASSERT_EQ(computed.size(), size_t(n) * size_t(n));
+  EXPECT_EQ(std::memcmp(built, computed.data(), computed.size() * sizeof(float)), 0);
+  EXPECT_EQ(*PreIntegrator::psiTableOfSize(n), computed);
+  EXPECT_EQ(PreIntegrator::builtPsiTable(256), nullptr);
+  EXPECT_EQ(*PreIntegrator::psiTableOfSize(64), PreIntegrator::computePsiTable(64));
 }
 
 TEST(PreIntegrationPsi, ClosedForms) {
