@@ -2,7 +2,7 @@
 # Installs the Debian 12 packages photic builds with, only those that are missing. Run as root.
 set -euo pipefail
 packages=(
-  g++ cmake make pkg-config python3
+  g++ gcc cmake make pkg-config python3
   libtet1.5-dev libcgal-dev libembree-dev libglm-dev libopenimageio-dev libpng-dev libtbb-dev
   nlohmann-json3-dev libcli11-dev zlib1g-dev libgtest-dev libgmock-dev libbenchmark-dev
   fonts-dejavu-core
