@@ -103,9 +103,9 @@ std::unique_ptr<PreparedScene> prepareScene(const SceneDesc& scene) {
   // The Psi table while the mesh loads, whose parser leaves the other cores idle for most of
   // its time (docs/performance.md item 38): at the default size a copy of the build's table
   // (item 45), at another size computed (35 ms of CPU at 512, whatever the mesh); makeTable
-  // below finds it made. A size the PreIntegrator rejects is left to it,
-  // for its error. Should the load throw, ~task_group waits for the task as the stack unwinds
-  // (psi, declared first, outlives it) and the load's error is the one reported.
+  // below finds it made. A size the PreIntegrator rejects is left to it, for its error.
+  // Should the load throw, ~task_group waits for the task as the stack unwinds (psi, declared
+  // first, outlives it) and the load's error is the one reported.
   std::shared_ptr<const std::vector<float>> psi;
   tbb::task_group psiTask;
   if (scene.render.tableSize >= 2)

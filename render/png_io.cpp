@@ -156,8 +156,9 @@ std::string encodePng(int width, int height, const uint8_t* rgba,
   return "";
 }
 
-// Reads the whole image into pixels (bytes per row: rowBytes); like writeRows, nothing in
-// this frame for a longjmp to skip. On success: width, height, channels, bit depth, text.
+// Reads the whole image into pixels (bytes per row: rowBytes), with nothing in this frame
+// whose destruction a longjmp back to libpng's setjmp would skip (the caller makes all it
+// needs). On success: width, height, channels, bit depth, text.
 bool readRows(std::FILE* file, std::vector<uint8_t>& pixels, std::vector<png_bytep>& rows, int& width, int& height,
               int& channels, int& depth, std::string& scene, ErrorText& error) {
   png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &error, onError, onWarning);
