@@ -461,12 +461,19 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
       nb = blendi(at, nb, nbs[k]);
       exitFace = blendi(at, exitFace, ci(k));
     }
-    ok = landnot(ok, ieq(nb, boundary));
+    // leave: the lanes that leave the mesh or the walked part here. The vector step integrates
+    // their segment too (with the boundary's depth, as walkStep takes it); where the ray
+    // enters again is leaveWalk's, below.
+    const vm atBoundary = land(ok, ieq(nb, boundary));
+    vm leave = atBoundary;
+    ok = landnot(ok, atBoundary);
     const vi nbTet = isrl<2>(nb);
     if (maskBase) {
       // The neighbour across the exit face is walked: bit 4 (tet mod 8) + exit face.
       const vi bit = iand(isrlv(maskWord, iadd(isll<2>(iand(tet, ci(7))), exitFace)), ci(1));
-      ok = land(ok, ieq(bit, ci(1)));
+      const vm walked = ieq(bit, ci(1));
+      leave = lor(leave, landnot(ok, walked));
+      ok = land(ok, walked);
     }
     // crossing(v, x, y, d[ix], -e[iy], -d[iy]).
     vf w0 = smax(neg(eY), zero), w1 = smax(neg(dY), zero), w2 = smax(dX, zero);
@@ -480,10 +487,27 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
     const vf tIn = ld(L.tIn), sIn = ld(L.sIn), tStart = ld(L.tStart);
     vf tOut = add(add(mul(w0, pz), mul(w1, xz)), mul(w2, yz));
     const vf sOut = add(add(mul(w0, ps), mul(w1, xs)), mul(w2, ys));
+    const unsigned boundaryBits = bits(atBoundary);
+    alignas(64) int32_t leaveCode[N];
+    if (bits(leave)) {
+      storei(leaveCode, iadd(isll<2>(tet), exitFace));
+      if (boundaryBits) {
+        // The boundary's exit depth from its face's plane, in double (boundaryT).
+        alignas(64) float t[N];
+        store(t, tOut);
+        for (uint32_t m = boundaryBits; m; m &= m - 1) {
+          const int i = __builtin_ctz(m);
+          t[i] = boundaryT(glm::vec3(L.o[0][i], L.o[1][i], L.o[2][i]), glm::vec3(L.d[0][i], L.d[1][i], L.d[2][i]),
+                           uint32_t(leaveCode[i]), t[i]);
+        }
+        tOut = ld(t);
+      }
+    }
     tOut = smax(tOut, tIn);
     vf acc[4];
     for (int k = 0; k < 4; ++k) acc[k] = ld(L.acc[k]);
     const vi steps = ldi(L.steps);
+    ok = lor(ok, leave);
     ok = land(ok, igt(maxSteps, steps));           // ++steps > maxSteps: walkStep
     ok = land(ok, cmp<_CMP_GT_OQ>(tOut, tStart));   // in front of the eye
     ok = land(ok, cmp<_CMP_NLT_UQ>(tIn, tStart));   // not clipped at the eye
@@ -498,7 +522,8 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
         const vf value = c(s.isosurfaces[size_t(k)].value);
         crosses = lor(crosses, lxor(cmp<_CMP_GE_OQ>(sIn, value), cmp<_CMP_GE_OQ>(sOut, value)));
       }
-      isoGeo = land(ok, crosses);
+      isoGeo = landnot(land(ok, crosses), leave);
+      leave = landnot(leave, crosses);  // walkStep's
       ok = landnot(ok, crosses);
     }
     // okGeo: the lanes whose next cell the vector step takes (the walk's tests, not the
@@ -560,6 +585,9 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
     }
     const vm moved = landnot(ok, done);
     const unsigned geoBits = bits(okGeo), isoBits = bits(isoGeo);
+    // The leaving lanes the vector step took: their state is what walkStep leaves before
+    // leaveWalk (the next cell's fields are overwritten by the lane's next ray or entry).
+    const unsigned leaveBits = bits(land(leave, okGeo));
     if constexpr (kIso) {
       if (isoBits) {
         // What the commit below overwrites and integrateSegment needs: the segment's start.
@@ -621,8 +649,33 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
     }
     // The other live lanes: this step by walkStep(), or for the lanes okGeo its segment alone
     // (with its isosurface hits for the lanes of isoBits).
-    for (uint32_t m = bits(lv) & ~okBits; m; m &= m - 1) {
+    for (uint32_t m = (bits(lv) & ~okBits) | (leaveBits & ~doneBits); m; m &= m - 1) {
       const int i = __builtin_ctz(m);
+      if (leaveBits & (1u << i)) {
+        // Out of the mesh or the walked part: the segment's integral (the vector step's, or
+        // as the geoBits lanes below have it), early termination, then leaveWalk, as walkStep.
+        glm::vec4 a(L.acc[0][i], L.acc[1][i], L.acc[2][i], L.acc[3][i]);
+        if constexpr (kVolume) {
+          if (!(okBits & (1u << i))) {
+            int piece = L.piece[i];
+            ++stats.cellSteps;
+            if (a.a < s.earlyTermination) composite(a, pre_.segment(L.segS[i], L.sIn[i], L.segLen[i], piece));
+          }
+        }
+        // Of the lane's state only these outlast the ray's exit: leaveWalk's entry sets the rest.
+        Walk& w = walks(i);
+        w.acc = a;
+        w.steps = L.steps[i];
+        if (a.a >= s.earlyTermination) {
+          ++stats.earlyTerminated;
+        } else if (leaveWalk<kIso>(w, L.tIn[i], uint32_t(leaveCode[i]), view, entry, outs(i), stats)) {
+          toLane(i);
+          continue;
+        }
+        finish(i);
+        if (!fill(i)) live &= ~(1u << i);
+        continue;
+      }
       if constexpr (kIso) {
         if (isoBits & (1u << i)) {
           // The lane holds the next cell already; the segment's hits and integral as walkStep

@@ -450,6 +450,47 @@ template <bool kVolume, bool kIso>
   return -1;
 }
 
+// The ray has left the mesh (or the walked part) at tOut by the face code: where it enters
+// again (cavities, holes, seams; the next tet that counts), unless it is past every entry face
+// its pixel sees. False when the ray is done. walkStep's, and the packet walk's for the lanes
+// whose vector step integrated their last segment.
+template <bool kIso>
+[[gnu::always_inline]] inline bool Renderer::leaveWalk(Walk& w, float tOut, uint32_t code, const View& view,
+                                                       const EntryScene& entry, PixelOut& out,
+                                                       RenderStats& stats) const {
+  if (glm::dot(w.frame.o + tOut * w.frame.d - view.eye, view.forward) > out.farthestEntry + kCoverageSlack)
+    return false;
+  const float tNear = std::max({tOut - 1e-5f, w.chordStart + 1e-7f, 0.0f});
+  EntryHit hit;
+  double planeT = NAN;  // where the ray meets the entry face's plane, when known
+  if (w.rasterEntry && out.laterKept) {
+    // A ray that entered by the raster's face: its pixel's later faces, nearest first, are
+    // where it can enter again; the first met at tNear or beyond (on its plane, in double,
+    // what enterFace takes as the entry depth) other than the face just left. None: the
+    // ray leaves for good.
+    bool found = false;
+    while (!found && out.laterNext < out.later.count) {
+      const uint32_t face = out.later.first[out.laterNext++];
+      planeT = facePlaneT(Ray{w.frame.o, w.frame.d}, face);
+      found = face != code && planeT >= double(tNear) && std::isfinite(planeT);
+      hit.faceCode = face;
+    }
+    if (!found) return false;
+  } else {
+    ++stats.entryQueries;
+    if (!entry.next(w.frame.o, w.frame.d, tNear, code, hit)) return false;
+  }
+  ++stats.reentries;
+  w.tet = codeTet(hit.faceCode);
+  w.entryFace = static_cast<int>(codeFace(hit.faceCode));
+  enterFace<kIso>(w, planeT);
+  w.piece = -1;
+  w.tIn = std::max(w.tIn, tOut);
+  w.chordStart = w.tIn;
+  w.reentry = true;
+  return true;
+}
+
 // One cell: the exit face, the segment's integral (and isosurface crossings), and the next
 // cell (or the next entry found by Embree). False when the ray is done.
 template <bool kVolume, bool kIso, bool kLog, bool kChords>
@@ -537,42 +578,7 @@ template <bool kVolume, bool kIso, bool kLog, bool kChords>
     }
   }
   w.acc = acc;
-
-  if (leaves) {
-    // Left the mesh (or the walked part): where the ray enters again (cavities, holes, seams;
-    // the next tet that counts), unless it is past every entry face its pixel sees.
-    if (glm::dot(w.frame.o + tOut * w.frame.d - view.eye, view.forward) > out.farthestEntry + kCoverageSlack)
-      return false;
-    const float tNear = std::max({tOut - 1e-5f, w.chordStart + 1e-7f, 0.0f});
-    EntryHit hit;
-    double planeT = NAN;  // where the ray meets the entry face's plane, when known
-    if (w.rasterEntry && out.laterKept) {
-      // A ray that entered by the raster's face: its pixel's later faces, nearest first, are
-      // where it can enter again; the first met at tNear or beyond (on its plane, in double,
-      // what enterFace takes as the entry depth) other than the face just left. None: the
-      // ray leaves for good.
-      bool found = false;
-      while (!found && out.laterNext < out.later.count) {
-        const uint32_t face = out.later.first[out.laterNext++];
-        planeT = facePlaneT(Ray{w.frame.o, w.frame.d}, face);
-        found = face != code && planeT >= double(tNear) && std::isfinite(planeT);
-        hit.faceCode = face;
-      }
-      if (!found) return false;
-    } else {
-      ++stats.entryQueries;
-      if (!entry.next(w.frame.o, w.frame.d, tNear, code, hit)) return false;
-    }
-    ++stats.reentries;
-    w.tet = codeTet(hit.faceCode);
-    w.entryFace = static_cast<int>(codeFace(hit.faceCode));
-    enterFace<kIso>(w, planeT);
-    w.piece = -1;
-    w.tIn = std::max(w.tIn, tOut);
-    w.chordStart = w.tIn;
-    w.reentry = true;
-    return true;
-  }
+  if (leaves) return leaveWalk<kIso>(w, tOut, code, view, entry, out, stats);
   w.tet = codeTet(nb);
   w.entryFace = static_cast<int>(codeFace(nb));
   walk::passFace(r, e, d, v, walk::ExitIndices{ix, iy, io});
@@ -602,14 +608,16 @@ PHOTIC_WALK_CLONES void Renderer::traceRay(const Ray& ray, float tStart, const R
 // each in its own cell (no coherence needed: each lane loads its own records). One vector
 // step does for every lane what walkStep() does in the common case: a cell inside the walked
 // part, in front of the eye, a thin segment within the lane's TF piece or across one control
-// point. A lane whose step is anything else (the mesh's boundary or the walked part's, an
-// ambiguous exit, an isovalue, the eye, the step cap) has that step done by walkStep()
-// itself and goes back to its lane; one whose segment alone is (thick, or over more than one
-// control point) has it integrated as walkStep() integrates it. The vector step computes
-// what walkStep() computes, operation for operation, in the same order and without FMA
-// (this file is built with -ffp-contract=off): the images are bit for bit those of the
-// one-ray walk (tests/render/packets_test.cpp; but for rare line pixels, see PelHint). Lanes
-// refill from the tile's next pixels as rays finish.
+// point. A lane whose segment alone is anything else (thick, over more than one control
+// point, across an isovalue: integrateSegment()) has it integrated as walkStep() integrates
+// it; one that leaves the mesh or the walked part has its segment integrated all the same and
+// leaveWalk() finds where it enters again. A lane whose step is anything else (an ambiguous
+// exit, the eye, the step cap, an isovalue in the last cell) has that step done by walkStep()
+// itself and goes back to its lane. The vector step computes what walkStep() computes,
+// operation for operation, in the same order and without FMA (this file is built with
+// -ffp-contract=off): the images are bit for bit those of the one-ray walk
+// (tests/render/packets_test.cpp; but for rare line pixels, see PelHint). Lanes refill from
+// the tile's next pixels as rays finish.
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__)
 #define PHOTIC_HAVE_PACKETS 1
 #else

@@ -272,6 +272,11 @@ class Renderer {
   template <bool kVolume, bool kIso>
   int integrateSegment(const RenderSettings& s, const View& view, const Segment& g, int firstIso, float& ta,
                        float& sa, int& piece, glm::vec4& acc, PixelOut& out, RenderStats& stats) const;
+  // Where a ray that left the mesh (or the walked part) by the face code at tOut enters again
+  // (renderer.cpp); false when it is done.
+  template <bool kIso>
+  bool leaveWalk(Walk& w, float tOut, uint32_t code, const View& view, const EntryScene& entry, PixelOut& out,
+                 RenderStats& stats) const;
   template <bool kVolume, bool kIso, bool kLog, bool kChords>
   bool walkStep(Walk& w, const RenderSettings& s, const View& view, const WalkRegion* region, const EntryScene& entry,
                 PixelOut& out, RenderStats& stats, std::vector<TraceStep>* log) const;
