@@ -52,6 +52,13 @@ struct RasterBox {
   int x0, x1, y0, y1;
 };
 
+// A face whose image holds a pixel centre, for the raster's later faces: the pixel of the
+// band, the face's code and its key (the nearest rule's).
+struct Held {
+  uint32_t pixel, code;
+  double key;
+};
+
 // What the raster gives Coverage: entries, and with later its laterStart and later.
 struct Raster {
   std::vector<uint32_t> entries, laterStart, later;
@@ -85,12 +92,9 @@ Raster rasterise(int W, int H, bool perspective, const std::vector<glm::dvec3>& 
     std::vector<double> nearest(later ? 0 : size_t(yb1 - yb0 + 1) * size_t(W), INFINITY);
     // With later, every face a centre lies in, in the band's order of faces: (pixel of the
     // band, face code, key), sorted below.
-    struct Held {
-      uint32_t pixel, code;
-      double key;
-    };
-    std::vector<Held> held;
-    if (later) held.reserve(2 * size_t(yb1 - yb0 + 1) * size_t(W));
+    // The thread's, kept from band to band and frame to frame (docs/performance.md item 47).
+    thread_local std::vector<Held> held;
+    held.clear();
     for (const uint32_t i : inBand[size_t(b)]) {
       const RasterBox& box = boxes[i];
       const uint32_t* const t = indices + 3 * size_t(box.face);
@@ -120,24 +124,35 @@ Raster rasterise(int W, int H, bool perspective, const std::vector<glm::dvec3>& 
         const double z = p[t[(k + 2) % 3]].z;
         weight[k] = (perspective ? -1.0 / z : z) / std::abs(area);
       }
+      // The edges whose value does not grow along a row (sg ey >= 0).
+      bool right[3];
+      for (int k = 0; k < 3; ++k) right[k] = sg[k] * ey[k] >= 0.0;
       for (int y = std::max(box.y0, yb0); y <= std::min(box.y1, yb1); ++y) {
         const double py = y + 0.5;
         double* const row = later ? nullptr : nearest.data() + size_t(y - yb0) * size_t(W);
         uint32_t* const first = entries.data() + size_t(y) * size_t(W);
         for (int x = box.x0; x <= box.x1; ++x) {
           const double px = x + 0.5;
-          double key = 0.0;
-          bool inside = true;
+          double v[3];
+          bool inside = true, past = false;
           for (int k = 0; k < 3; ++k) {
-            const double v = sg[k] * (ex[k] * (py - oy[k]) - ey[k] * (px - ox[k]));
-            inside = inside && (v > 0.0 || (v == 0.0 && sg[k] > 0.0));
-            key += v * weight[k];
+            v[k] = sg[k] * (ex[k] * (py - oy[k]) - ey[k] * (px - ox[k]));
+            const bool in = v[k] > 0.0 || (v[k] == 0.0 && sg[k] > 0.0);
+            inside = inside && in;
+            // Each edge's value is monotonic in px as rounded (a product by a constant, then
+            // a difference from one): where it falls along the row and is out here, finite,
+            // it is out at every pixel to the right, and so is the face.
+            past = past || (!in && right[k] && std::isfinite(v[k]));
           }
+          if (past) break;
+          if (!inside) continue;
+          double key = 0.0;
+          for (int k = 0; k < 3; ++k) key += v[k] * weight[k];
           if (later) {
             // What the nearest rule below would consider (key < inf: not NaN, not inf).
-            if (inside && key < INFINITY)
+            if (key < INFINITY)
               held.push_back(Held{uint32_t(y - yb0) * uint32_t(W) + uint32_t(x), faceCodes[box.face], key});
-          } else if (inside && key < row[x]) {
+          } else if (key < row[x]) {
             row[x] = key;
             first[x] = faceCodes[box.face];
           }
@@ -149,14 +164,14 @@ Raster rasterise(int W, int H, bool perspective, const std::vector<glm::dvec3>& 
     // pixel's by key, stably (ties in the scene's order): nearest first, the face the nearest
     // rule keeps.
     const size_t pixels = size_t(yb1 - yb0 + 1) * size_t(W), base = size_t(yb0) * size_t(W);
-    std::vector<uint32_t> start(pixels + 1, 0u);
+    thread_local std::vector<uint32_t> start, at;
+    thread_local std::vector<Held> sorted;
+    start.assign(pixels + 1, 0u);
     for (const Held& h : held) ++start[h.pixel + 1];
     for (size_t q = 0; q < pixels; ++q) start[q + 1] += start[q];
-    std::vector<Held> sorted(held.size());
-    {
-      std::vector<uint32_t> at(start.begin(), start.end() - 1);
-      for (const Held& h : held) sorted[at[h.pixel]++] = h;
-    }
+    sorted.resize(held.size());
+    at.assign(start.begin(), start.end() - 1);
+    for (const Held& h : held) sorted[at[h.pixel]++] = h;
     std::vector<uint32_t>& mine = bandLater[size_t(b)];
     mine.reserve(held.size() - std::min(held.size(), pixels));
     for (size_t q = 0; q < pixels; ++q) {
