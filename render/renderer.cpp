@@ -380,7 +380,7 @@ template <bool kIso>
     if (!entry.next(ray.origin, ray.direction, 0.0f, kBoundary, hit)) return false;
   }
   ++stats.raysInMesh;
-  w.frame = RayFrame(Ray{ray.origin + hit.t * ray.direction, ray.direction});
+  w.frame.set(Ray{ray.origin + hit.t * ray.direction, ray.direction});
   w.tStart = tStart - hit.t;
   w.tet = codeTet(hit.faceCode);
   w.entryFace = static_cast<int>(codeFace(hit.faceCode));

@@ -20,7 +20,13 @@ namespace photic::walk {
 struct RayFrame {
   glm::vec3 o, u, v, d;
   RayFrame() = default;
-  explicit RayFrame(const Ray& r) : o(r.origin), d(r.direction) {
+  explicit RayFrame(const Ray& r) { set(r); }
+  // In place (Renderer::beginWalk): built in a temporary and copied, the frame's last 16
+  // bytes went through the stack from four scalar stores into one vector load, a load that
+  // waits for the stores to retire (docs/performance.md item 48).
+  void set(const Ray& r) {
+    o = r.origin;
+    d = r.direction;
     glm::vec3 a = std::abs(d.x) < 0.57f ? glm::vec3(1, 0, 0) : (std::abs(d.y) < 0.57f ? glm::vec3(0, 1, 0) : glm::vec3(0, 0, 1));
     u = glm::normalize(glm::cross(a, d));
     v = glm::cross(d, u);
