@@ -49,16 +49,25 @@ Camera::Camera(Projection projection, const glm::dvec3& eye, const glm::dvec3& t
   orthoHeight_ = orthoHeight;
 }
 
-Ray Camera::ray(double px, double py) const {
+Ray Camera::ray(double px, double py) const { return rayAt(columnFactor(px), rowFactor(py)); }
+
+double Camera::columnFactor(double px) const {
   const double aspect = double(width_) / double(height_);
-  const double sx = 2.0 * px / width_ - 1.0;   // -1 left .. +1 right
+  const double sx = 2.0 * px / width_ - 1.0;  // -1 left .. +1 right
+  return sx * (projection_ == Projection::Orthographic ? 0.5 * orthoHeight_ : tanHalf_) * aspect;
+}
+
+double Camera::rowFactor(double py) const {
   const double sy = 1.0 - 2.0 * py / height_;  // +1 top .. -1 bottom
+  return sy * (projection_ == Projection::Orthographic ? 0.5 * orthoHeight_ : tanHalf_);
+}
+
+Ray Camera::rayAt(double column, double row) const {
   if (projection_ == Projection::Orthographic) {
-    const double halfH = 0.5 * orthoHeight_;
-    glm::dvec3 origin = eye_ + (sx * halfH * aspect) * right_ + (sy * halfH) * up_;
+    const glm::dvec3 origin = eye_ + column * right_ + row * up_;
     return Ray{glm::vec3(origin), glm::vec3(forward_)};
   }
-  glm::dvec3 d = forward_ + (sx * tanHalf_ * aspect) * right_ + (sy * tanHalf_) * up_;
+  const glm::dvec3 d = forward_ + column * right_ + row * up_;
   return Ray{glm::vec3(eye_), glm::vec3(glm::normalize(d))};
 }
 

@@ -25,6 +25,13 @@ class Camera {
   // The ray through continuous image coordinates (px, py): the centre of pixel (x, y) is
   // ray(x + 0.5, y + 0.5); (0, 0) is the top-left corner of the image.
   Ray ray(double px, double py) const;
+  // ray() in its parts, for loops over pixels whose columns and rows repeat (the packet
+  // walk's tiles): ray(px, py) is rayAt(columnFactor(px), rowFactor(py)), bit for bit, the
+  // factors that scale right() and up() (two of ray()'s four divisions, and a third, the
+  // aspect, once per column).
+  double columnFactor(double px) const;
+  double rowFactor(double py) const;
+  Ray rayAt(double column, double row) const;
   // Object-space size of one pixel at distance `distance` from the eye along the view axis
   // (perspective: 2 tan(fov/2) distance / height; orthographic: orthoHeight / height).
   double pixelSize(double distance) const;

@@ -156,6 +156,13 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
   PelWait* const waitFor = kIso && s.pelBatch ? &wait : nullptr;
   const int isoCount = kIso ? static_cast<int>(s.isosurfaces.size()) : 0;
   int pixel[N];
+  // The camera ray's factors of the tile's columns and rows (Camera::rayAt), the thread's.
+  thread_local std::vector<double> factorsThread;
+  std::vector<double>& factors = factorsThread;
+  const int tileH = y1 - y0;
+  factors.resize(size_t(tileW + tileH));
+  for (int x = 0; x < tileW; ++x) factors[size_t(x)] = camera.columnFactor(x0 + x + 0.5);
+  for (int y = 0; y < tileH; ++y) factors[size_t(tileW + y)] = camera.rowFactor(y0 + y + 0.5);
   // Rays pause only at translucent surfaces with lines (in the lines style the surface is an
   // opaque occluder), and only in tiles of at most 64x64 pixels: the per-pixel walks and
   // outputs take 424 bytes a pixel (1.7 MB a thread at 64x64), so a larger tile runs those
@@ -360,7 +367,7 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
       while (next < count) {
         const int p = next++;
         ++stats.rays;
-        const int x = x0 + p % tileW, y = y0 + p / tileW;
+        const int px = p % tileW, py = p / tileW, x = x0 + px, y = y0 + py;
         const float farthest = coverage.farthest(x, y);
         if (farthest == -INFINITY) continue;  // no entry: the background render() filled in
         pixel[i] = p;
@@ -370,7 +377,7 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
         outs(i).pelWait = waitFor;
         outs(i).canPause = pooled;
         outs(i).farthestEntry = farthest;
-        const Ray ray = camera.ray(x + 0.5, y + 0.5);
+        const Ray ray = camera.rayAt(factors[size_t(px)], factors[size_t(tileW + py)]);  // camera.ray(x + 0.5, y + 0.5)
         const float back = startDistance(ray);
         outs(i).entriesFrom(coverage, x, y);
         if (beginWalk<kIso>(Ray{ray.origin - back * ray.direction, ray.direction}, back, entry, outs(i).firstFace,

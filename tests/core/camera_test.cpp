@@ -45,6 +45,40 @@ TEST(CameraRays, CentreRayHitsTheTarget) {
   EXPECT_GT(cam.up().z, 0);
 }
 
+// The packet walk's rays by a tile's column and row factors (Camera::rayAt) are the rays of
+// the direct formula, bit for bit, in both projections.
+TEST(CameraRays, RaysByFactorsAreTheDirectFormulasBitForBit) {
+  const glm::dvec3 eye(1.3, -2.1, 0.7), target(0.1, 0.2, -0.3);
+  const int W = 97, H = 61;
+  for (const Projection projection : {Projection::Perspective, Projection::Orthographic}) {
+    const double fov = 37.0, orthoHeight = 1.7;
+    Camera cam(projection, eye, target, {0, 0, 1}, fov, orthoHeight, W, H);
+    const double tanHalf = std::tan(glm::radians(fov) * 0.5), halfH = 0.5 * orthoHeight;
+    const double aspect = double(W) / double(H);
+    for (int y = 0; y < H; y += 5)
+      for (int x = 0; x < W; x += 3) {
+        const double px = x + 0.5, py = y + 0.5;
+        const double sx = 2.0 * px / W - 1.0, sy = 1.0 - 2.0 * py / H;
+        Ray direct;
+        if (projection == Projection::Perspective) {
+          const glm::dvec3 d =
+              cam.forward() + (sx * tanHalf * aspect) * cam.right() + (sy * tanHalf) * cam.up();
+          direct = Ray{glm::vec3(eye), glm::vec3(glm::normalize(d))};
+        } else {
+          const glm::dvec3 o = eye + (sx * halfH * aspect) * cam.right() + (sy * halfH) * cam.up();
+          direct = Ray{glm::vec3(o), glm::vec3(cam.forward())};
+        }
+        const Ray a = cam.ray(px, py), b = cam.rayAt(cam.columnFactor(px), cam.rowFactor(py));
+        for (int k = 0; k < 3; ++k) {
+          EXPECT_EQ(a.origin[k], direct.origin[k]) << x << "," << y;
+          EXPECT_EQ(a.direction[k], direct.direction[k]) << x << "," << y;
+          EXPECT_EQ(b.origin[k], a.origin[k]) << x << "," << y;
+          EXPECT_EQ(b.direction[k], a.direction[k]) << x << "," << y;
+        }
+      }
+  }
+}
+
 TEST(CameraRays, EdgeAndCornerRaysAtTheFieldOfView) {
   const double fov = 50, w = 800, h = 400, aspect = w / h;
   Camera cam(Projection::Perspective, {0, 0, 0}, {0, 5, 0}, {0, 0, 1}, fov, 1, int(w), int(h));
