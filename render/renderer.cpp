@@ -369,7 +369,13 @@ template <bool kIso>
 [[gnu::always_inline]] inline bool Renderer::beginWalk(const Ray& ray, float tStart, const EntryScene& entry,
                                                        uint32_t firstFace, Walk& w, RenderStats& stats) const {
   EntryHit hit;
-  w.rasterEntry = firstFace != kBoundary && rasterHit(ray, firstFace, hit);
+  // The raster's face's plane, for the ray's depth there and again from the walk's origin.
+  FacePlane plane{glm::dvec3(0.0), glm::dvec3(0.0)};
+  w.rasterEntry = false;
+  if (firstFace != kBoundary) {
+    plane = facePlane(firstFace);
+    w.rasterEntry = rasterHit(ray, firstFace, plane, hit);
+  }
   if (!w.rasterEntry) {
     // A ray that misses the mesh's bounds misses its boundary: no Embree query (on the small
     // meshes most of the image's rays miss, and a slab test costs a tenth of a query). The
@@ -384,7 +390,8 @@ template <bool kIso>
   w.tStart = tStart - hit.t;
   w.tet = codeTet(hit.faceCode);
   w.entryFace = static_cast<int>(codeFace(hit.faceCode));
-  enterFace<kIso>(w);
+  // The raster's face: its plane from the frame's origin, as enterFace would compute it.
+  enterFace<kIso>(w, w.rasterEntry ? plane.t(Ray{w.frame.o, w.frame.d}) : NAN);
   w.chordStart = w.tIn;
   return true;
 }
@@ -1187,18 +1194,17 @@ float Renderer::boundaryT(const glm::vec3& origin, const glm::vec3& direction, u
   return std::isfinite(t) ? static_cast<float>(t) : fallback;
 }
 
-double Renderer::facePlaneT(const Ray& ray, uint32_t code) const {
+Renderer::FacePlane Renderer::facePlane(uint32_t code) const {
   // In double: Embree's float t is itself off by a few ulps on grazing faces.
   const glm::uvec4& q = cells_[codeTet(code)].vertex;
   const auto& fv = kFaceVertices[codeFace(code)];
   // The walk's own copy of the positions (the lines the walk has just read).
   const glm::dvec3 a{glm::vec3(vertices_[q[fv[0]]])}, b{glm::vec3(vertices_[q[fv[1]]])}, c{glm::vec3(vertices_[q[fv[2]]])};
-  const glm::dvec3 n = glm::cross(b - a, c - a);
-  return glm::dot(n, a - glm::dvec3(ray.origin)) / glm::dot(n, glm::dvec3(ray.direction));
+  return FacePlane{glm::cross(b - a, c - a), a};
 }
 
-bool Renderer::rasterHit(const Ray& ray, uint32_t code, EntryHit& hit) const {
-  const double t = facePlaneT(ray, code);
+bool Renderer::rasterHit(const Ray& ray, uint32_t code, const FacePlane& plane, EntryHit& hit) const {
+  const double t = plane.t(ray);
   if (!(t >= 0.0 && t < double(std::numeric_limits<float>::max()))) return false;
   hit.t = static_cast<float>(t);
   hit.faceCode = code;

@@ -305,10 +305,18 @@ class Renderer {
   void writePixel(Frame& frame, size_t i, const PixelOut& out, const glm::vec4& bg) const;
   // A ray's colour acc (premultiplied) over the background bg (straight alpha).
   static glm::vec4 overBackground(const glm::vec4& acc, const glm::vec4& bg);
-  double facePlaneT(const Ray& ray, uint32_t faceCode) const;
+  double facePlaneT(const Ray& ray, uint32_t faceCode) const { return facePlane(faceCode).t(ray); }
+  // A face's plane in double from the walk's positions: facePlaneT's, for more than one ray.
+  struct FacePlane {
+    glm::dvec3 n, a;  // the normal (b - a) x (c - a) and the face's first vertex
+    double t(const Ray& ray) const {
+      return glm::dot(n, a - glm::dvec3(ray.origin)) / glm::dot(n, glm::dvec3(ray.direction));
+    }
+  };
+  FacePlane facePlane(uint32_t faceCode) const;
   // The ray's entry by the face the raster found (Coverage::entries): where it meets the
   // face's plane; false (ask Embree) where that is not a finite t >= 0.
-  bool rasterHit(const Ray& ray, uint32_t faceCode, EntryHit& hit) const;
+  bool rasterHit(const Ray& ray, uint32_t faceCode, const FacePlane& plane, EntryHit& hit) const;
   float boundaryT(const glm::vec3& origin, const glm::vec3& direction, uint32_t faceCode, float fallback) const;
 
   // What one step of the walk reads of a tet, in one 32-byte line: its vertex ids and the
