@@ -377,7 +377,8 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
         outs(i).pelWait = waitFor;
         outs(i).canPause = pooled;
         outs(i).farthestEntry = farthest;
-        const Ray ray = camera.rayAt(factors[size_t(px)], factors[size_t(tileW + py)]);  // camera.ray(x + 0.5, y + 0.5)
+        // camera.ray(x + 0.5, y + 0.5), bit for bit.
+        const Ray ray = camera.rayAt(factors[size_t(px)], factors[size_t(tileW + py)]);
         const float back = startDistance(ray);
         outs(i).entriesFrom(coverage, x, y);
         if (beginWalk<kIso>(Ray{ray.origin - back * ray.direction, ray.direction}, back, entry, outs(i).firstFace,
@@ -504,8 +505,8 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
         store(t, tOut);
         for (uint32_t m = boundaryBits; m; m &= m - 1) {
           const int i = __builtin_ctz(m);
-          t[i] = boundaryT(glm::vec3(L.o[0][i], L.o[1][i], L.o[2][i]), glm::vec3(L.d[0][i], L.d[1][i], L.d[2][i]),
-                           uint32_t(leaveCode[i]), t[i]);
+          const glm::vec3 o(L.o[0][i], L.o[1][i], L.o[2][i]), d(L.d[0][i], L.d[1][i], L.d[2][i]);
+          t[i] = boundaryT(o, d, uint32_t(leaveCode[i]), t[i]);
         }
         tOut = ld(t);
       }
