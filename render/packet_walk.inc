@@ -557,12 +557,15 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
       const PieceLanes P = PieceLanes::load(L.p);
       const vm inPiece = land(cmp<_CMP_GE_OQ>(sOut, P.f[kLo]), cmp<_CMP_LT_OQ>(sOut, P.f[kHi]));
       vf out[4];
-      vm segOk = land(inPiece, thinSegment(P, sIn, sOut, len, land(ok, inPiece), out));
+      vm segOk;
       crossing = landnot(ok, inPiece);
       j = ldi(L.piece);
       anyCrossing = bits(crossing) != 0;
-      if (anyCrossing) {
+      if (!anyCrossing) {
+        segOk = land(inPiece, thinSegment(P, sIn, sOut, len, land(ok, inPiece), out));
+      } else {
         // Into the next piece up or down: split at the control point, each part by the series.
+        // The first part's series with the other lanes' whole segments, in one call.
         const vm up = cmp<_CMP_GE_OQ>(sOut, P.f[kHi]);
         j = iadd(j, blendi(up, ci(-1), ci(1)));
         const vm validJ = land(crossing, landnot(igt(pieceCount, j), igt(ci(0), j)));
@@ -571,15 +574,16 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
         const vf split = blend(up, P.f[kLo], P.f[kHi]);
         const vf d0 = mul(len, div(sub(split, sIn), sub(sOut, sIn))), d1 = sub(len, d0);
         const vm want = land(validJ, qIn);
-        vf front[4], back[4];
-        const vm frontOk = thinSegment(P, sIn, split, d0, want, front);
+        vf back[4];
+        const vm frontOk = thinSegment(P, sIn, blend(crossing, sOut, split), blend(crossing, len, d0),
+                                       lor(land(ok, inPiece), want), out);
         const vm backOk = thinSegment(Q, split, sOut, d1, want, back);
         const vm crossOk =
             land(land(want, land(frontOk, backOk)), land(cmp<_CMP_GT_OQ>(d0, zero), cmp<_CMP_GT_OQ>(d1, zero)));
-        // front + (1 - front.a) back
-        const vf keepFront = sub(one, front[3]);
-        for (int k = 0; k < 4; ++k) out[k] = blend(crossing, out[k], add(front[k], mul(keepFront, back[k])));
-        segOk = lor(segOk, crossOk);
+        // front + (1 - front.a) back in the crossing lanes
+        const vf keepFront = sub(one, out[3]);
+        for (int k = 0; k < 4; ++k) out[k] = blend(crossing, out[k], add(out[k], mul(keepFront, back[k])));
+        segOk = lor(land(inPiece, frontOk), crossOk);
       }
       ok = land(ok, segOk);
       // composite(acc, C): acc += (1 - acc.a) C.
