@@ -147,7 +147,7 @@ struct ImageDesc {
 
 struct RenderDesc {
   Integrator integrator = Integrator::Table;
-  int tableSize = 512;
+  int tableSize = PreIntegrator::kBuiltPsiSize;  // the size whose table the build embeds
   float earlyTermination = 0.99f;
   bool volume = true;  // direct volume rendering on/off (isosurfaces only when off)
   RenderStyle style = RenderStyle::Shaded;

@@ -52,7 +52,7 @@ enum class Integrator { Table, Exact };
 class PreIntegrator {
  public:
   // tableSize: resolution of the Psi table along each axis (>= 2, InputError otherwise).
-  explicit PreIntegrator(TransferFunction tf, int tableSize = 512);
+  explicit PreIntegrator(TransferFunction tf, int tableSize = kBuiltPsiSize);
 
   // Premultiplied RGBA of a straight segment of length D (unit-cube) along which the
   // scalar goes linearly from sf to sb. The segment is split at the TF's control points so

@@ -200,6 +200,16 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
     L.piece[i] = piece;
     for (int k = 0; k < kPieceFields; ++k) L.p.f[k][i] = pieceTable[piece].f[k];
   };
+  // walkStep's integral of lane i's segment in front of the eye, by PreIntegrator::segment,
+  // into a, where the vector step took the lane's next cell but not the integral (thick, or
+  // over more than one control point): the lane's piece after it. Inline, as the two places
+  // that call it had it (a call measured 0.5 % slower on the torso).
+  auto segmentAlone = [&](int i, glm::vec4& a) __attribute__((always_inline)) {
+    int piece = L.piece[i];
+    ++stats.cellSteps;
+    if (a.a < s.earlyTermination) composite(a, pre_.segment(L.segS[i], L.sIn[i], L.segLen[i], piece));
+    return piece;
+  };
   // Lane i from its walk, its piece looked up when not known.
   auto toLane = [&](int i) {
     Walk& w = walks(i);
@@ -667,13 +677,8 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
         // Out of the mesh or the walked part: the segment's integral (the vector step's, or
         // as the geoBits lanes below have it), early termination, then leaveWalk, as walkStep.
         glm::vec4 a(L.acc[0][i], L.acc[1][i], L.acc[2][i], L.acc[3][i]);
-        if constexpr (kVolume) {
-          if (!(okBits & (1u << i))) {
-            int piece = L.piece[i];
-            ++stats.cellSteps;
-            if (a.a < s.earlyTermination) composite(a, pre_.segment(L.segS[i], L.sIn[i], L.segLen[i], piece));
-          }
-        }
+        if constexpr (kVolume)
+          if (!(okBits & (1u << i))) segmentAlone(i, a);
         // Of the lane's state only these outlast the ray's exit: leaveWalk's entry sets the rest.
         Walk& w = walks(i);
         w.acc = a;
@@ -744,9 +749,7 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
           // walkStep's integral of a segment in front of the eye without isosurface
           // crossings; the lane already holds the next cell.
           glm::vec4 a(L.acc[0][i], L.acc[1][i], L.acc[2][i], L.acc[3][i]);
-          int piece = L.piece[i];
-          ++stats.cellSteps;
-          if (a.a < s.earlyTermination) composite(a, pre_.segment(L.segS[i], L.sIn[i], L.segLen[i], piece));
+          int piece = segmentAlone(i, a);
           if (a.a >= s.earlyTermination) {
             fromLane(i);
             walks(i).acc = a;
