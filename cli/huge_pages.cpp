@@ -196,11 +196,12 @@ void photic::keepFreedBlocks(bool on) { kept.setOn(on); }
 // ones among them 2 MB-aligned, as above), and freed heap memory kept up to kKeptBytes:
 // glibc's default maps blocks from 128 kB (a threshold it raises as mapped blocks are freed)
 // and returns the pages of each when it is freed, so that the next block of that size is
-// faulted in again, 4 kB at a time (about 9 us a page on the machine of docs/performance.md). A loader's buffers and a frame's rasters are such blocks: opening
-// the torso's .vtu and rendering it took 6,400 page faults, 3,800 with this (docs/performance.md
-// item 37). Blocks of kHugeFrom and more are still mapped (the threshold is below them), and
-// prepareScene's malloc_trim still returns what loading freed. Not under the sanitizers,
-// whose allocators ignore malloc's settings.
+// faulted in again, 4 kB at a time (about 9 us a page on the machine of docs/performance.md).
+// A loader's buffers and a frame's rasters are such blocks: opening the torso's .vtu and
+// rendering it took 6,400 page faults, 3,800 with this (docs/performance.md item 37). Blocks
+// of kHugeFrom and more are still mapped (the threshold is below them), and prepareScene's
+// malloc_trim still returns what loading freed. Not under the sanitizers, whose allocators
+// ignore malloc's settings.
 void photic::tuneMalloc() {
   mallopt(M_MMAP_THRESHOLD, int(kHugeFrom - 1));
   mallopt(M_TRIM_THRESHOLD, int(kKeptBytes));
