@@ -163,6 +163,38 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
   factors.resize(size_t(tileW + tileH));
   for (int x = 0; x < tileW; ++x) factors[size_t(x)] = camera.columnFactor(x0 + x + 0.5);
   for (int y = 0; y < tileH; ++y) factors[size_t(tileW + y)] = camera.rowFactor(y0 + y + 0.5);
+  // The tile's pixels that a ray can enter (the others the background render() filled in),
+  // in pixel order, with their farthest entry, camera ray and the plane of the raster's entry
+  // face: computed apart from their walks, so that one pixel's loads, square roots and
+  // divisions overlap the next's, and a face's plane once for the pixels in a row it holds.
+  struct Covered {
+    FacePlane plane;  // of the raster's face (Coverage::entry), where there is one
+    Ray ray;
+    float farthest;
+    int pixel;
+  };
+  thread_local std::vector<Covered> coveredThread;
+  std::vector<Covered>& covered = coveredThread;
+  covered.resize(size_t(count));
+  int coveredCount = 0;
+  {
+    uint32_t lastFace = kBoundary;
+    FacePlane lastPlane{glm::dvec3(0.0), glm::dvec3(0.0)};
+    for (int p = 0; p < count; ++p) {
+      const int px = p % tileW, py = p / tileW;
+      const float farthest = coverage.farthest(x0 + px, y0 + py);
+      if (farthest == -INFINITY) continue;
+      const uint32_t face = coverage.entry(x0 + px, y0 + py);
+      if (face != kBoundary && face != lastFace) {
+        lastPlane = facePlane(face);
+        lastFace = face;
+      }
+      // camera.ray(x + 0.5, y + 0.5), bit for bit.
+      covered[size_t(coveredCount++)] =
+          Covered{lastPlane, camera.rayAt(factors[size_t(px)], factors[size_t(tileW + py)]), farthest, p};
+    }
+  }
+  stats.rays += uint64_t(count);
   // Rays pause only at translucent surfaces with lines (in the lines style the surface is an
   // opaque occluder), and only in tiles of at most 64x64 pixels: the per-pixel walks and
   // outputs take 424 bytes a pixel (1.7 MB a thread at 64x64), so a larger tile runs those
@@ -374,25 +406,21 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
           finish(i);
         }
       }
-      while (next < count) {
-        const int p = next++;
-        ++stats.rays;
-        const int px = p % tileW, py = p / tileW, x = x0 + px, y = y0 + py;
-        const float farthest = coverage.farthest(x, y);
-        if (farthest == -INFINITY) continue;  // no entry: the background render() filled in
+      while (next < coveredCount) {
+        const Covered& cv = covered[size_t(next++)];
+        const int p = cv.pixel, x = x0 + p % tileW, y = y0 + p / tileW;
         pixel[i] = p;
         walks(i) = Walk{};
         outs(i) = PixelOut{};
         outs(i).pelHint = &hint;
         outs(i).pelWait = waitFor;
         outs(i).canPause = pooled;
-        outs(i).farthestEntry = farthest;
-        // camera.ray(x + 0.5, y + 0.5), bit for bit.
-        const Ray ray = camera.rayAt(factors[size_t(px)], factors[size_t(tileW + py)]);
+        outs(i).farthestEntry = cv.farthest;
+        const Ray& ray = cv.ray;
         const float back = startDistance(ray);
         outs(i).entriesFrom(coverage, x, y);
         if (beginWalk<kIso>(Ray{ray.origin - back * ray.direction, ray.direction}, back, entry, outs(i).firstFace,
-                            walks(i), stats)) {
+                            walks(i), stats, &cv.plane)) {
           toLane(i);
           return true;
         }

@@ -367,13 +367,14 @@ template <bool kIso>
 
 template <bool kIso>
 [[gnu::always_inline]] inline bool Renderer::beginWalk(const Ray& ray, float tStart, const EntryScene& entry,
-                                                       uint32_t firstFace, Walk& w, RenderStats& stats) const {
+                                                       uint32_t firstFace, Walk& w, RenderStats& stats,
+                                                       const FacePlane* known) const {
   EntryHit hit;
   // The raster's face's plane, for the ray's depth there and again from the walk's origin.
   FacePlane plane{glm::dvec3(0.0), glm::dvec3(0.0)};
   w.rasterEntry = false;
   if (firstFace != kBoundary) {
-    plane = facePlane(firstFace);
+    plane = known ? *known : facePlane(firstFace);
     w.rasterEntry = rasterHit(ray, firstFace, plane, hit);
   }
   if (!w.rasterEntry) {

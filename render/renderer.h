@@ -258,10 +258,12 @@ class Renderer {
   // until it returns false; the packet walk (tracePackets8, tracePackets16) keeps 8 or 16 of
   // them side by side and hands a lane to walkStep() for the steps its vector code does not take.
   struct Walk;
-  // firstFace: the face the raster found the ray enters by first (kBoundary: ask Embree).
+  // firstFace: the face the raster found the ray enters by first (kBoundary: ask Embree);
+  // plane: its facePlane when already computed (else computed here).
+  struct FacePlane;
   template <bool kIso>
   bool beginWalk(const Ray& ray, float tStart, const EntryScene& entry, uint32_t firstFace, Walk& w,
-                 RenderStats& stats) const;
+                 RenderStats& stats, const FacePlane* plane = nullptr) const;
   // The ring of w's entry face and the entry point; planeT: facePlaneT of the walk's ray and
   // that face when already computed (NaN: computed here).
   template <bool kIso>
