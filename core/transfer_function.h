@@ -223,7 +223,10 @@ inline int PreIntegrator::upperBound(float s) const {
     return segmentGeneral(sf, sb, length);
   }
   // Into the next piece up or down (one control point crossed, the common case after one
-  // piece): split there, each part by the series when thin.
+  // piece): split there, each part by the series when thin. A part may have no length: a
+  // segment that ends at a control point going up, or starts at one going down (an
+  // isosurface hit where the isovalue is a control point, the rest of the segment after it).
+  // The series gives that part 0 exactly, so the sum is the other part's.
   const bool up = sb >= p.hi;
   const int j = up ? i + 1 : i - 1;
   if (j >= 0 && j < static_cast<int>(pieces_.size())) {
@@ -233,7 +236,7 @@ inline int PreIntegrator::upperBound(float s) const {
       const float split = up ? p.hi : p.lo;
       const float d0 = length * ((split - sf) / (sb - sf)), d1 = length - d0;
       glm::vec4 front, back;
-      if (length > 0.0f && d0 > 0.0f && d1 > 0.0f && thinSegment(p, sf, split, d0, front) &&
+      if (length > 0.0f && d0 >= 0.0f && d1 >= 0.0f && thinSegment(p, sf, split, d0, front) &&
           thinSegment(q, split, sb, d1, back))
         return front + (1.0f - front.a) * back;
       return segmentGeneral(sf, sb, length);

@@ -617,7 +617,7 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
                                        lor(land(ok, inPiece), want), out);
         const vm backOk = thinSegment(Q, split, sOut, d1, want, back);
         const vm crossOk =
-            land(land(want, land(frontOk, backOk)), land(cmp<_CMP_GT_OQ>(d0, zero), cmp<_CMP_GT_OQ>(d1, zero)));
+            land(land(want, land(frontOk, backOk)), land(cmp<_CMP_GE_OQ>(d0, zero), cmp<_CMP_GE_OQ>(d1, zero)));
         // front + (1 - front.a) back in the crossing lanes
         const vf keepFront = sub(one, out[3]);
         for (int k = 0; k < 4; ++k) out[k] = blend(crossing, out[k], add(out[k], mul(keepFront, back[k])));

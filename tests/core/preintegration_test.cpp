@@ -6,6 +6,7 @@
 #include <limits>
 #include <random>
 #include <tuple>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -270,6 +271,40 @@ TEST(PreIntegrationSegment, HalvesCompositeToTheWhole) {
   std::cout << "[ halves   ] max |front over back - whole|: exact " << worstExact << ", table " << worstTable << "\n";
   EXPECT_LT(worstExact, 1e-5f);
   EXPECT_LT(worstTable, 1e-5f);
+}
+
+TEST(PreIntegrationSegment, EndsOrStartsAtAControlPoint) {
+  // An isosurface hit where the isovalue is a control point splits its cell's segment there:
+  // one part ends at the point (going up) or starts at it (going down). Such a part lies in
+  // one piece; the fast path takes it (its empty part beyond the point integrates to 0), and
+  // it agrees with the exact integral as a segment inside one piece does.
+  const TransferFunction tf = sevenPoints();
+  const PreIntegrator pre(tf);
+  const float points[] = {0.15f, 0.30f, 0.32f, 0.55f, 0.80f};
+  float worst = 0.0f, inside = 0.0f;
+  for (const float cp : points)
+    for (const float offset : {0.001f, 0.004f, 0.01f})
+      for (const float length : {1e-4f, 1e-3f, 3e-3f}) {
+        for (const auto& [sf, sb] : {std::pair{cp - offset, cp}, std::pair{cp, cp - offset},
+                                     std::pair{cp + offset, cp}, std::pair{cp, cp + offset}}) {
+          int piece = -1;
+          const glm::vec4 fast = pre.segment(sf, sb, length, piece);
+          EXPECT_EQ(piece, pre.pieceOf(sb)) << sf << " -> " << sb;
+          // The same with the piece carried from the segment before (pieceOf(sf)).
+          int carried = pre.pieceOf(sf);
+          const glm::vec4 again = pre.segment(sf, sb, length, carried);
+          EXPECT_EQ(std::memcmp(&fast, &again, sizeof fast), 0) << sf << " -> " << sb;
+          EXPECT_EQ(carried, piece);
+          worst = std::max(worst, maxAbs(fast - pre.segmentExact(sf, sb, length)));
+          // The same segment moved off the point by a quarter of its span, inside the piece.
+          const float shift = 0.25f * (sf < cp || sb < cp ? -offset : offset);
+          inside = std::max(inside, maxAbs(pre.segment(sf + shift, sb + shift, length) -
+                                           pre.segmentExact(sf + shift, sb + shift, length)));
+        }
+      }
+  std::cout << "[ at point ] max |fast - exact|: " << worst << " (inside a piece: " << inside << ")\n";
+  EXPECT_LT(worst, 2e-6f);
+  EXPECT_LT(inside, 2e-6f);
 }
 
 }  // namespace
