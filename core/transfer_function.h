@@ -68,6 +68,8 @@ class PreIntegrator {
   int pieceOf(float s) const { return upperBound(s); }
   // segment() for the pieces its inline fast path does not take.
   glm::vec4 segmentGeneral(float sf, float sb, float length) const;
+  // segment() across more than one control point: sf's piece i, sb's piece k (|k - i| > 1).
+  glm::vec4 segmentAcross(float sf, float sb, float length, int i, int k) const;
   // The same with Psi computed exactly for each piece (reference mode, slower).
   glm::vec4 segmentExact(float sf, float sb, float length) const;
 
@@ -243,7 +245,7 @@ inline int PreIntegrator::upperBound(float s) const {
     }
   }
   piece = upperBound(sb);
-  return segmentGeneral(sf, sb, length);
+  return segmentAcross(sf, sb, length, i, piece);
 }
 
 // Brute-force quadrature of the same integral with n samples (midpoint rule on T and I),

@@ -307,5 +307,26 @@ TEST(PreIntegrationSegment, EndsOrStartsAtAControlPoint) {
   EXPECT_LT(inside, 2e-6f);
 }
 
+TEST(PreIntegrationSegment, AcrossSeveralControlPoints) {
+  // Thin segments over two to five control points, up and down the scalar: piece by piece by
+  // the series (segmentAcross), or by the general integrator past four pieces or where a part
+  // is thick; within float rounding of the exact integral either way.
+  const TransferFunction tf = sevenPoints();
+  const PreIntegrator pre(tf);
+  const std::pair<float, float> spans[] = {{0.25f, 0.40f}, {0.10f, 0.60f}, {0.31f, 0.90f}, {0.05f, 0.99f}, {-0.1f, 0.35f}};
+  float worst = 0.0f;
+  for (const auto& [lo, hi] : spans)
+    for (const float length : {1e-5f, 1e-4f, 1e-3f, 5e-3f})
+      for (const bool up : {true, false}) {
+        const float sf = up ? lo : hi, sb = up ? hi : lo;
+        int piece = -1;
+        const glm::vec4 fast = pre.segment(sf, sb, length, piece);
+        EXPECT_EQ(piece, pre.pieceOf(sb)) << sf << " -> " << sb;
+        worst = std::max(worst, maxAbs(fast - pre.segmentExact(sf, sb, length)));
+      }
+  std::cout << "[ across   ] max |fast - exact|: " << worst << "\n";
+  EXPECT_LT(worst, 2e-6f);
+}
+
 }  // namespace
 }  // namespace photic
