@@ -313,7 +313,8 @@ TEST(PreIntegrationSegment, AcrossSeveralControlPoints) {
   // is thick; within float rounding of the exact integral either way.
   const TransferFunction tf = sevenPoints();
   const PreIntegrator pre(tf);
-  const std::pair<float, float> spans[] = {{0.25f, 0.40f}, {0.10f, 0.60f}, {0.31f, 0.90f}, {0.05f, 0.99f}, {-0.1f, 0.35f}};
+  const std::pair<float, float> spans[] = {
+      {0.25f, 0.40f}, {0.10f, 0.60f}, {0.31f, 0.90f}, {0.05f, 0.99f}, {-0.1f, 0.35f}};
   float worst = 0.0f;
   for (const auto& [lo, hi] : spans)
     for (const float length : {1e-5f, 1e-4f, 1e-3f, 5e-3f})
