@@ -53,7 +53,8 @@ struct RasterBox {
 };
 
 // A face whose image holds a pixel centre, for the raster's later faces: the pixel of the
-// band, the face's code and its key (the nearest rule's).
+// band (by the band's columns that faces reach: row * span + x - x0), the face's code and its
+// key (the nearest rule's).
 struct Held {
   uint32_t pixel, code;
   double key;
@@ -95,6 +96,15 @@ Raster rasterise(int W, int H, bool perspective, const std::vector<glm::dvec3>& 
     // The thread's, kept from band to band and frame to frame (docs/performance.md item 47).
     thread_local std::vector<Held> held;
     held.clear();
+    // With later: the columns the band's faces reach, [x0, x0 + span), which its pixels
+    // are held by (the passes over them below skip the rest of the band's rows).
+    int x0 = W, x1 = -1;
+    if (later)
+      for (const uint32_t i : inBand[size_t(b)]) {
+        x0 = std::min(x0, boxes[i].x0);
+        x1 = std::max(x1, boxes[i].x1);
+      }
+    const int span = std::max(0, x1 - x0 + 1);
     for (const uint32_t i : inBand[size_t(b)]) {
       const RasterBox& box = boxes[i];
       const uint32_t* const t = indices + 3 * size_t(box.face);
@@ -151,7 +161,8 @@ Raster rasterise(int W, int H, bool perspective, const std::vector<glm::dvec3>& 
           if (later) {
             // What the nearest rule below would consider (key < inf: not NaN, not inf).
             if (key < INFINITY)
-              held.push_back(Held{uint32_t(y - yb0) * uint32_t(W) + uint32_t(x), faceCodes[box.face], key});
+              held.push_back(
+                  Held{uint32_t(y - yb0) * uint32_t(span) + uint32_t(x - x0), faceCodes[box.face], key});
           } else if (key < row[x]) {
             row[x] = key;
             first[x] = faceCodes[box.face];
@@ -159,11 +170,12 @@ Raster rasterise(int W, int H, bool perspective, const std::vector<glm::dvec3>& 
         }
       }
     }
-    if (!later) return;
+    // No face holds a pixel of the band: its entries and counts stay as assigned.
+    if (!later || held.empty()) return;
     // By pixel (a counting sort, stable: each pixel's in the band's order of faces), then each
     // pixel's by key, stably (ties in the scene's order): nearest first, the face the nearest
     // rule keeps.
-    const size_t pixels = size_t(yb1 - yb0 + 1) * size_t(W), base = size_t(yb0) * size_t(W);
+    const size_t pixels = size_t(yb1 - yb0 + 1) * size_t(span);
     thread_local std::vector<uint32_t> start, at;
     thread_local std::vector<Held> sorted;
     start.assign(pixels + 1, 0u);
@@ -180,9 +192,10 @@ Raster rasterise(int W, int H, bool perspective, const std::vector<glm::dvec3>& 
       if (n == 0) continue;
       for (uint32_t j = 1; j < n; ++j)  // insertion sort: a pixel has a few faces at most
         for (uint32_t k = j; k > 0 && first[k].key < first[k - 1].key; --k) std::swap(first[k], first[k - 1]);
-      entries[base + q] = first[0].code;
+      const size_t pixel = size_t(yb0 + int(q / size_t(span))) * size_t(W) + size_t(x0) + q % size_t(span);
+      entries[pixel] = first[0].code;
       for (uint32_t j = 1; j < n; ++j) mine.push_back(first[j].code);
-      out.laterStart[base + q] = n - 1;
+      out.laterStart[pixel] = n - 1;
     }
   });
   if (!later) return out;
