@@ -135,10 +135,11 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
   const int tileW = x1 - x0, count = (x1 - x0) * (y1 - y0);
   const glm::vec4 bg = s.background;
   Lanes L{};
-  // Each pixel's walk and output, by the tile's pixel (the lanes' pixel[i]), where a ray can
-  // pause for its line test: it keeps them in place while its lane takes another pixel. The
-  // thread's, so that their memory stays from tile to tile. Elsewhere the lanes' own (in the
-  // cache's nearest level: frames 1-2 % faster than with the tile's).
+  // Each pixel's walk and output, by the tile's pixel (the lanes' pixel[i]): the tile's rays
+  // all begin their walks before the lanes take them (begin, below), and a ray that pauses
+  // for its line test keeps them in place while its lane takes another pixel. The thread's,
+  // so that their memory stays from tile to tile. Tiles above 64x64 pixels use the lanes' own
+  // instead, each ray begun as its lane takes it.
   // (thread_local objects are reached through references: each use of one would check that
   // it is initialised.)
   thread_local std::vector<Walk> walkOfThread;
@@ -195,24 +196,30 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
     }
   }
   stats.rays += uint64_t(count);
-  // Rays pause only at translucent surfaces with lines (in the lines style the surface is an
-  // opaque occluder), and only in tiles of at most 64x64 pixels: the per-pixel walks and
-  // outputs take 424 bytes a pixel (1.7 MB a thread at 64x64), so a larger tile runs those
-  // tests in place.
+  // The per-pixel walks and outputs take 424 bytes a pixel (1.7 MB a thread at 64x64): only
+  // in tiles of at most 64x64 pixels. Rays pause only at translucent surfaces with lines (in
+  // the lines style the surface is an opaque occluder), and only where the walks are per
+  // pixel: a larger tile runs those tests in place.
   constexpr int kMostPooled = 64 * 64;
-  const bool pooled = kIso && s.pelBatch && s.style != RenderStyle::Lines && count <= kMostPooled &&
+  const bool perPixel = count <= kMostPooled;
+  const bool pooled = kIso && s.pelBatch && s.style != RenderStyle::Lines && perPixel &&
                       std::any_of(s.isosurfaces.begin(), s.isosurfaces.end(),
                                   [](const IsoSpec& i) { return i.pel.enabled && i.opacity < 1.0f; });
-  if (pooled && walkOf.size() < size_t(count)) {
+  if (perPixel && walkOf.size() < size_t(count)) {
     walkOf.resize(size_t(count));
     outOf.resize(size_t(count));
   }
   Walk laneWalks[N];
   PixelOut laneOuts[N];
   // Lane i's walk and output.
-  const auto walks = [&](int i) -> Walk& { return pooled ? walkOf[size_t(pixel[i])] : laneWalks[i]; };
-  const auto outs = [&](int i) -> PixelOut& { return pooled ? outOf[size_t(pixel[i])] : laneOuts[i]; };
+  const auto walks = [&](int i) -> Walk& { return perPixel ? walkOf[size_t(pixel[i])] : laneWalks[i]; };
+  const auto outs = [&](int i) -> PixelOut& { return perPixel ? outOf[size_t(pixel[i])] : laneOuts[i]; };
+  // The next of the tile's begun rays (perPixel) or covered pixels (else) a lane takes.
   int next = 0;
+  // The pixels whose rays entered (beginWalk), in pixel order: the thread's.
+  thread_local std::vector<int> begunThread;
+  std::vector<int>& begun = begunThread;
+  int begunCount = 0;
   // The TF's pieces (PacketPieces): a row per piece, and field by field for the permutes.
   const PieceRow* const pieceTable = packetPieces.table.data();
   const size_t pieces = packetPieces.table.size();
@@ -381,6 +388,24 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
     w.piece = piece;
     return true;
   };
+  // The ray of covered pixel cv begun into w and out (false: it enters nothing, and its pixel
+  // is written).
+  auto begin = [&](const Covered& cv, Walk& w, PixelOut& out) {
+    w = Walk{};
+    out = PixelOut{};
+    out.pelHint = &hint;
+    out.pelWait = waitFor;
+    out.canPause = pooled;
+    out.farthestEntry = cv.farthest;
+    const Ray& ray = cv.ray;
+    const float back = startDistance(ray);
+    out.entriesFrom(coverage, x0 + cv.pixel % tileW, y0 + cv.pixel / tileW);
+    const Ray from{ray.origin - back * ray.direction, ray.direction};
+    if (beginWalk<kIso>(from, back, entry, out.firstFace, w, stats, &cv.plane))
+      return true;
+    storePixel(cv.pixel, out);
+    return false;
+  };
   // The parked tests run once the tile's pixels run out (fill), all at once: with a run
   // every 16 parked, walking and testing took turns, and the lines cost 1.3-1.6x as much.
   auto park = [&](int i) { parked.push_back(pixel[i]); };
@@ -406,25 +431,18 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
           finish(i);
         }
       }
-      while (next < coveredCount) {
+      if (perPixel && next < begunCount) {
+        pixel[i] = begun[size_t(next++)];
+        toLane(i);
+        return true;
+      }
+      while (!perPixel && next < coveredCount) {
         const Covered& cv = covered[size_t(next++)];
-        const int p = cv.pixel, x = x0 + p % tileW, y = y0 + p / tileW;
-        pixel[i] = p;
-        walks(i) = Walk{};
-        outs(i) = PixelOut{};
-        outs(i).pelHint = &hint;
-        outs(i).pelWait = waitFor;
-        outs(i).canPause = pooled;
-        outs(i).farthestEntry = cv.farthest;
-        const Ray& ray = cv.ray;
-        const float back = startDistance(ray);
-        outs(i).entriesFrom(coverage, x, y);
-        if (beginWalk<kIso>(Ray{ray.origin - back * ray.direction, ray.direction}, back, entry, outs(i).firstFace,
-                            walks(i), stats, &cv.plane)) {
+        pixel[i] = cv.pixel;
+        if (begin(cv, walks(i), outs(i))) {
           toLane(i);
           return true;
         }
-        storePixel(p, outs(i));
       }
       // No pixel left: the parked rays' tests now, so that lanes do not wait for them idle.
       if (parked.empty()) return false;
@@ -433,6 +451,17 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
     }
   };
 
+  // Every ray of the tile begun before the lanes take them: each one's chain of loads and
+  // divisions overlaps the next one's, where a lane waited for it alone (docs/performance.md
+  // item 56).
+  if (perPixel) {
+    begun.resize(size_t(coveredCount));
+    for (int k = 0; k < coveredCount; ++k) {
+      const Covered& cv = covered[size_t(k)];
+      if (begin(cv, walkOf[size_t(cv.pixel)], outOf[size_t(cv.pixel)]))
+        begun[size_t(begunCount++)] = cv.pixel;
+    }
+  }
   uint32_t live = 0;
   for (int i = 0; i < N; ++i)
     if (fill(i)) live |= 1u << i;
