@@ -418,11 +418,12 @@ glm::vec4 PreIntegrator::segmentGeneral(float sf, float sb, float length) const 
 }
 
 glm::vec4 PreIntegrator::segmentAcross(float sf, float sb, float length, int i, int k) const {
-  // Piece by piece, each part by the series while every part is thin: a segment over a few
-  // narrow pieces (the torso's TF has 18 points; three quarters of such segments there cross
-  // two) costs a third of integrate's time that way. The parts' lengths from the fractions
-  // of the scalar's change at each control point, in order, so that they are monotonic and
-  // sum to length; a part that is not thin, or more than kAcross pieces, go to integrate.
+  // Piece by piece, each part by the series while every part is thin, as the fast path does
+  // across one point (the torso's VTK view, whose TF has 18 points, has 67 k such segments a
+  // frame, most across two; docs/performance.md item 54). The parts' lengths from the
+  // fractions of the scalar's change at each control point, in order, so that they are
+  // monotonic and sum to length; a part that is not thin, or more than kAcross control
+  // points, go to integrate.
   constexpr int kAcross = 4;
   const int step = k > i ? 1 : -1;
   if (length > 0.0f && (k - i) * step <= kAcross) {

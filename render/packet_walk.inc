@@ -165,24 +165,21 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
   for (int x = 0; x < tileW; ++x) factors[size_t(x)] = camera.columnFactor(x0 + x + 0.5);
   for (int y = 0; y < tileH; ++y) factors[size_t(tileW + y)] = camera.rowFactor(y0 + y + 0.5);
   // The tile's pixels that a ray can enter (the others the background render() filled in),
-  // in pixel order, with their farthest entry, camera ray and the plane of the raster's entry
-  // face: computed apart from their walks, so that one pixel's loads, square roots and
-  // divisions overlap the next's, and a face's plane once for the pixels in a row it holds.
+  // in pixel order (nextCovered), with their farthest entry, camera ray and the plane of the
+  // raster's entry face, which neighbouring pixels mostly share: computed once for a run of
+  // pixels that enter by the same face.
   struct Covered {
     FacePlane plane;  // of the raster's face (Coverage::entry), where there is one
     Ray ray;
     float farthest;
     int pixel;
   };
-  thread_local std::vector<Covered> coveredThread;
-  std::vector<Covered>& covered = coveredThread;
-  covered.resize(size_t(count));
-  int coveredCount = 0;
-  {
-    uint32_t lastFace = kBoundary;
-    FacePlane lastPlane{glm::dvec3(0.0), glm::dvec3(0.0)};
-    for (int p = 0; p < count; ++p) {
-      const int px = p % tileW, py = p / tileW;
+  int scan = 0;  // the tile's next pixel nextCovered looks at
+  uint32_t lastFace = kBoundary;
+  FacePlane lastPlane{glm::dvec3(0.0), glm::dvec3(0.0)};
+  auto nextCovered = [&](Covered& cv) {
+    for (; scan < count; ++scan) {
+      const int p = scan, px = p % tileW, py = p / tileW;
       const float farthest = coverage.farthest(x0 + px, y0 + py);
       if (farthest == -INFINITY) continue;
       const uint32_t face = coverage.entry(x0 + px, y0 + py);
@@ -191,10 +188,12 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
         lastFace = face;
       }
       // camera.ray(x + 0.5, y + 0.5), bit for bit.
-      covered[size_t(coveredCount++)] =
-          Covered{lastPlane, camera.rayAt(factors[size_t(px)], factors[size_t(tileW + py)]), farthest, p};
+      cv = Covered{lastPlane, camera.rayAt(factors[size_t(px)], factors[size_t(tileW + py)]), farthest, p};
+      ++scan;
+      return true;
     }
-  }
+    return false;
+  };
   stats.rays += uint64_t(count);
   // The per-pixel walks and outputs take 424 bytes a pixel (1.7 MB a thread at 64x64): only
   // in tiles of at most 64x64 pixels. Rays pause only at translucent surfaces with lines (in
@@ -214,7 +213,7 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
   // Lane i's walk and output.
   const auto walks = [&](int i) -> Walk& { return perPixel ? walkOf[size_t(pixel[i])] : laneWalks[i]; };
   const auto outs = [&](int i) -> PixelOut& { return perPixel ? outOf[size_t(pixel[i])] : laneOuts[i]; };
-  // The next of the tile's begun rays (perPixel) or covered pixels (else) a lane takes.
+  // The next of the tile's begun rays a lane takes (perPixel).
   int next = 0;
   // The pixels whose rays entered (beginWalk), in pixel order: the thread's.
   thread_local std::vector<int> begunThread;
@@ -436,8 +435,8 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
         toLane(i);
         return true;
       }
-      while (!perPixel && next < coveredCount) {
-        const Covered& cv = covered[size_t(next++)];
+      Covered cv;
+      while (!perPixel && nextCovered(cv)) {
         pixel[i] = cv.pixel;
         if (begin(cv, walks(i), outs(i))) {
           toLane(i);
@@ -453,8 +452,14 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
 
   // Every ray of the tile begun before the lanes take them: each one's chain of loads and
   // divisions overlaps the next one's, where a lane waited for it alone (docs/performance.md
-  // item 56).
+  // item 56). All covered pixels first, then their rays: 2-3 % faster on the torso than each
+  // ray begun as its pixel is found.
   if (perPixel) {
+    thread_local std::vector<Covered> coveredThread;
+    std::vector<Covered>& covered = coveredThread;
+    covered.resize(size_t(count) + 1);  // the last call of nextCovered finds none
+    int coveredCount = 0;
+    while (nextCovered(covered[size_t(coveredCount)])) ++coveredCount;
     begun.resize(size_t(coveredCount));
     for (int k = 0; k < coveredCount; ++k) {
       const Covered& cv = covered[size_t(k)];
