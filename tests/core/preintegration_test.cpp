@@ -309,7 +309,7 @@ TEST(PreIntegrationSegment, EndsOrStartsAtAControlPoint) {
 
 TEST(PreIntegrationSegment, AcrossSeveralControlPoints) {
   // Thin segments over two to five control points, up and down the scalar: piece by piece by
-  // the series (segmentAcross), or by the general integrator past four pieces or where a part
+  // the series (segmentAcross), or by the general integrator past four points or where a part
   // is thick; within float rounding of the exact integral either way.
   const TransferFunction tf = sevenPoints();
   const PreIntegrator pre(tf);
