@@ -138,7 +138,7 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
   // Each pixel's walk and output, by the tile's pixel (the lanes' pixel[i]): the tile's rays
   // all begin their walks before the lanes take them (begin, below), and a ray that pauses
   // for its line test keeps them in place while its lane takes another pixel. The thread's,
-  // so that their memory stays from tile to tile. Tiles above 64x64 pixels use the lanes' own
+  // so that their memory stays from tile to tile. Tiles above 64x64 pixels keep one per lane
   // instead, each ray begun as its lane takes it.
   // (thread_local objects are reached through references: each use of one would check that
   // it is initialised.)
@@ -204,15 +204,14 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
   const bool pooled = kIso && s.pelBatch && s.style != RenderStyle::Lines && perPixel &&
                       std::any_of(s.isosurfaces.begin(), s.isosurfaces.end(),
                                   [](const IsoSpec& i) { return i.pel.enabled && i.opacity < 1.0f; });
-  if (perPixel && walkOf.size() < size_t(count)) {
-    walkOf.resize(size_t(count));
-    outOf.resize(size_t(count));
+  // Lane i's walk and output: its pixel's, or in a larger tile the lane's own (entry i).
+  const size_t held = perPixel ? size_t(count) : size_t(N);
+  if (walkOf.size() < held) {
+    walkOf.resize(held);
+    outOf.resize(held);
   }
-  Walk laneWalks[N];
-  PixelOut laneOuts[N];
-  // Lane i's walk and output.
-  const auto walks = [&](int i) -> Walk& { return perPixel ? walkOf[size_t(pixel[i])] : laneWalks[i]; };
-  const auto outs = [&](int i) -> PixelOut& { return perPixel ? outOf[size_t(pixel[i])] : laneOuts[i]; };
+  const auto walks = [&](int i) -> Walk& { return walkOf[perPixel ? size_t(pixel[i]) : size_t(i)]; };
+  const auto outs = [&](int i) -> PixelOut& { return outOf[perPixel ? size_t(pixel[i]) : size_t(i)]; };
   // The next of the tile's begun rays a lane takes (perPixel).
   int next = 0;
   // The pixels whose rays entered (beginWalk), in pixel order: the thread's.
