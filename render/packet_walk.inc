@@ -195,10 +195,11 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
     return false;
   };
   stats.rays += uint64_t(count);
-  // The per-pixel walks and outputs take 424 bytes a pixel (1.7 MB a thread at 64x64): only
-  // in tiles of at most 64x64 pixels. Rays pause only at translucent surfaces with lines (in
-  // the lines style the surface is an opaque occluder), and only where the walks are per
-  // pixel: a larger tile runs those tests in place.
+  // The per-pixel walks and outputs take 472 bytes a pixel (1.9 MB a thread at 64x64): only
+  // in tiles of at most 64x64 pixels. Rays pause only at translucent surfaces with translucent
+  // lines (an opaque line ends the ray, so its test waits for the tile's end, PelWait; in the
+  // lines style the surface is an opaque occluder), and only where the walks are per pixel: a
+  // larger tile runs those tests in place.
   constexpr int kMostPooled = 64 * 64;
   const bool perPixel = count <= kMostPooled;
   const bool pooled = kIso && s.pelBatch && s.style != RenderStyle::Lines && perPixel &&
@@ -305,13 +306,11 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
     stats.cellSteps += w.cellSteps;
     stats.behindEyeSteps += w.behindEye;
     stats.ambiguousExits += w.ambiguous;
-    if (outs(i).waiting >= 0)
-      wait.pixel[size_t(outs(i).waiting)] = size_t(y0 + pixel[i] / tileW) * size_t(frame.width) + size_t(x0 + pixel[i] % tileW);
     storePixel(pixel[i], outs(i));
   };
-  // The rays paused at a line test on a surface they go on past (PixelOut::paused), and those
-  // whose test is done, to take a lane again before the tile's next pixels do: the thread's,
-  // so that their memory stays from tile to tile.
+  // The rays paused at a line test on a surface and a line they go on past (PixelOut::paused),
+  // and those whose test is done, to take a lane again before the tile's next pixels do: the
+  // thread's, so that their memory stays from tile to tile.
   thread_local std::vector<int> parkedThread, readyThread;  // tile pixels
   thread_local std::vector<PelQuery> parkedQueriesThread;
   thread_local std::vector<PelResult> parkedResultsThread;
@@ -393,6 +392,7 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
     out = PixelOut{};
     out.pelHint = &hint;
     out.pelWait = waitFor;
+    out.framePixel = size_t(y0 + cv.pixel / tileW) * size_t(frame.width) + size_t(x0 + cv.pixel % tileW);
     out.canPause = pooled;
     out.farthestEntry = cv.farthest;
     const Ray& ray = cv.ray;
@@ -847,12 +847,31 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
   stats.packetSteps += vectorSteps;
   // The tests that waited, in the order their rays met the surface, and their pixels: the
   // colour with the line where it is one, and the line layers where the test was the ray's
-  // first (as writePixel has them).
+  // first (as writePixel has them). A ray can have several: the first along it with a line is
+  // where it would have ended, so they are applied last to first.
   if (!wait.queries.empty()) {
     const size_t n = wait.queries.size();
     wait.results.resize(n);
-    runTests(wait.queries.data(), n, [&](size_t k) { return wait.iso[k]; }, wait.results.data());
-    for (size_t k = 0; k < n; ++k) {
+    if (*std::max_element(wait.order.begin(), wait.order.end()) == 0) {
+      runTests(wait.queries.data(), n, [&](size_t k) { return wait.iso[k]; }, wait.results.data());
+    } else {
+      // The rays' first tests first, then their second ones, ...: each batch of 16 then tests
+      // neighbouring hits of one layer, whose stencils the hint (the batch before) shares.
+      // In the order the rays met the surface, a ray's second hit follows its first, and the
+      // point locations took 1.36x the cells on the torso's translucent surface.
+      std::array<uint32_t, 257> start{};
+      for (const uint8_t o : wait.order) ++start[size_t(o) + 1];
+      for (size_t o = 1; o < start.size(); ++o) start[o] += start[o - 1];
+      wait.runs.resize(n);
+      for (size_t k = 0; k < n; ++k) wait.runs[start[wait.order[k]]++] = uint32_t(k);
+      wait.runQueries.resize(n);
+      wait.runResults.resize(n);
+      for (size_t k = 0; k < n; ++k) wait.runQueries[k] = wait.queries[wait.runs[k]];
+      runTests(wait.runQueries.data(), n, [&](size_t k) { return wait.iso[wait.runs[k]]; },
+               wait.runResults.data());
+      for (size_t k = 0; k < n; ++k) wait.results[wait.runs[k]] = wait.runResults[k];
+    }
+    for (size_t k = n; k-- > 0;) {
       const PelResult& r = wait.results[k];
       const size_t i = wait.pixel[k];
       if (r.line) frame.color[i] = overBackground(wait.withLine[k], bg);

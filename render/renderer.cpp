@@ -1,6 +1,7 @@
 #include "render/renderer.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <limits>
@@ -74,10 +75,12 @@ struct Renderer::PixelOut {
   int segments = 0;
   bool pelTested = false, line = false;  // the first line test along the ray
   PelHint* pelHint = nullptr;            // the tile's (see PelHint)
-  PelWait* pelWait = nullptr;            // where a test that ends the ray waits (null: none waits)
-  int waiting = -1;                      // the ray's test in pelWait, if one waits
-  // A test where the ray goes on past the surface (pelWait set): the ray pauses there until
-  // the test is done (the packet walk parks it), with the hit's test and both colours.
+  PelWait* pelWait = nullptr;            // where a test waits whose line ends the ray (null: none waits)
+  size_t framePixel = 0;                 // the ray's pixel in the frame (where pelWait is set)
+  int waits = 0;                         // the ray's tests in pelWait so far
+  // A test where the ray goes on past the surface and a line (a translucent one; pelWait
+  // set): the ray pauses there until the test is done (the packet walk parks it), with the
+  // hit's test and both colours.
   bool canPause = false;  // the walk can park the ray (else such a test runs in place)
   bool paused = false;
   PelQuery pausedQuery;
@@ -100,22 +103,28 @@ struct Renderer::PixelOut {
   }
 };
 
-// The line tests of a packet tile that wait for its end: a test waits where the isosurface
-// ends its ray with or without the line, so that its pixel is written without the line (and
-// with no line in the line layers) and needs only the colour with the line where it is one.
+// The line tests of a packet tile that wait for its end: a test waits where the line would end
+// its ray, so that the ray goes on as without the line, its pixel is written so (and with no
+// line in the line layers), and the test needs only the colour with the line where it is one.
 struct Renderer::PelWait {
   std::vector<PelQuery> queries;
   std::vector<int> iso;             // each test's isosurface
   std::vector<uint8_t> first;       // the ray's first test: its result is the line layers'
   std::vector<glm::vec4> withLine;  // the pixel's colour with the line
   std::vector<size_t> pixel;        // the frame's pixel
+  std::vector<uint8_t> order;       // the test's place among its ray's waiting tests (0: first)
   std::vector<PelResult> results;
+  // The tests in the order the packet walk runs them: by order, then as they came.
+  std::vector<uint32_t> runs;
+  std::vector<PelQuery> runQueries;
+  std::vector<PelResult> runResults;
   void clear() {
     queries.clear();
     iso.clear();
     first.clear();
     withLine.clear();
     pixel.clear();
+    order.clear();
   }
 };
 
@@ -266,16 +275,18 @@ bool Renderer::isoHit(const RenderSettings& s, const View& view, const IsoHit& h
     composite(withLine, line);
     composite(withLine, surface);
     composite(without, surface);
-    if (out.pelWait && withLine.a >= s.earlyTermination && without.a >= s.earlyTermination) {
-      // The ray ends here either way: the test waits for the tile's end (PelWait), and the
-      // walk goes on with the colour without the line, which ends it.
+    if (out.pelWait && withLine.a >= s.earlyTermination) {
+      // The line would end the ray here: the test waits for the tile's end (PelWait), and the
+      // walk goes on with the colour without the line. Where the test finds one, the pixel
+      // becomes withLine, what the ray would have ended with (the first such test along the
+      // ray wins), so no ray pauses for a test that can only end it.
       PelWait& wait = *out.pelWait;
-      out.waiting = int(wait.queries.size());
       wait.queries.push_back(query);
       wait.iso.push_back(h.iso);
       wait.first.push_back(!out.pelTested);
       wait.withLine.push_back(withLine);
-      wait.pixel.push_back(0);  // set when the ray's pixel is written
+      wait.pixel.push_back(out.framePixel);
+      wait.order.push_back(uint8_t(std::min(out.waits++, 255)));
       out.pelTested = true;
       acc = without;
     } else if (out.pelWait && out.canPause) {

@@ -26,8 +26,11 @@ using test::RenderFixture;
 
 // Renders with `toggle` off, then on, and expects the same bits and the same counters, but
 // for Embree's queries and the packet steps (what the toggles change); returns both counts.
-std::pair<RenderStats, RenderStats> expectSameBits(const Renderer& renderer, const Camera& cam, RenderSettings s,
-                                                   bool RenderSettings::*toggle, const std::string& what) {
+// pastLines: the render with the toggle on walks past hits whose lines would end their rays
+// (test::expectSameCounts).
+std::pair<RenderStats, RenderStats> expectSameBits(const Renderer& renderer, const Camera& cam,
+                                                   RenderSettings s, bool RenderSettings::*toggle,
+                                                   const std::string& what, bool pastLines = false) {
   s.*toggle = false;
   RenderStats off;
   const Frame a = renderer.render(cam, s, off);
@@ -51,7 +54,7 @@ std::pair<RenderStats, RenderStats> expectSameBits(const Renderer& renderer, con
   EXPECT_EQ(a.lineMask, b.lineMask) << what;
   EXPECT_TRUE(sameBytes(a.lineStrength, b.lineStrength)) << what;
   EXPECT_TRUE(sameBytes(a.lineScaled, b.lineScaled)) << what;
-  test::expectSameCounts(off, on, what);
+  test::expectSameCounts(off, on, what, pastLines);
   return {off, on};
 }
 
@@ -65,17 +68,21 @@ std::vector<int> packetWidths() {
 
 // Renders with packets on and off and expects the same bits and counters, at every packet
 // width the CPU has; returns the share of the cell steps the vector walk took at the widest.
-double expectSameFrame(const Renderer& renderer, const Camera& cam, RenderSettings s, const std::string& what) {
+double expectSameFrame(const Renderer& renderer, const Camera& cam, RenderSettings s, const std::string& what,
+                       bool pastLines = false) {
   double share = 0.0;
   for (int width : packetWidths().empty() ? std::vector<int>{0} : packetWidths()) {
     s.packetWidth = width;
     const std::string run = what + ", " + std::to_string(width) + " lanes";
-    const auto [one, packed] = expectSameBits(renderer, cam, s, &RenderSettings::packets, run);
+    const auto [one, packed] = expectSameBits(renderer, cam, s, &RenderSettings::packets, run, pastLines);
     s.packets = true;
     EXPECT_EQ(one.packetSteps, 0u) << run;
     EXPECT_EQ(renderer.usesPackets(s), Renderer::packetsAvailable()) << run;
     EXPECT_EQ(renderer.packetWidth(s), width) << run;
-    EXPECT_EQ(one.entryQueries, packed.entryQueries) << run;
+    if (pastLines)
+      EXPECT_GE(packed.entryQueries, one.entryQueries) << run;
+    else
+      EXPECT_EQ(one.entryQueries, packed.entryQueries) << run;
     share = packed.cellSteps ? double(packed.packetSteps) / double(packed.cellSteps) : 0.0;
   }
   return share;
@@ -231,27 +238,48 @@ TEST(Packets, SameFrameWithIsosurfacesAndLines) {
       expectSameBits(*fx.renderer, near, lines, &RenderSettings::pelBatch, "lines, opaque surface, tests at the tile's end");
   EXPECT_GT(batched.pel.lines, 100u);
   EXPECT_GT(batched.pel.evaluations, 2000u);
-  // Translucent surfaces, both with lines: the rays pause at each test (twice in a tet where
-  // one crosses both) and go on once it is done; the same bits as each test in place.
+  // Translucent surfaces, both with lines: an opaque line would end the ray, so its test waits
+  // for the tile's end and the ray goes on as without it (its pixel then the colour at the
+  // line where the test finds one); the same bits as each test in place, with more walked.
   lines.isosurfaces[0].opacity = 0.6f;
   lines.isosurfaces[1].pel = lines.isosurfaces[0].pel;
-  expectSameFrame(*fx.renderer, near, lines, "lines, translucent surfaces");
-  const auto [inPlace, paused] = expectSameBits(*fx.renderer, near, lines, &RenderSettings::pelBatch,
-                                                "lines, translucent surfaces, rays paused for their tests");
-  EXPECT_GT(paused.pel.lines, 100u);
-  EXPECT_GT(paused.pel.evaluations, batched.pel.evaluations);
+  expectSameFrame(*fx.renderer, near, lines, "lines, translucent surfaces", true);
+  const auto [inPlace, waited] = expectSameBits(*fx.renderer, near, lines, &RenderSettings::pelBatch,
+                                                "lines, translucent surfaces, tests at the tile's end", true);
+  EXPECT_GT(inPlace.pel.lines, 100u);
+  EXPECT_GT(inPlace.pel.evaluations, batched.pel.evaluations);
+  EXPECT_GT(waited.cellSteps, inPlace.cellSteps);  // past the lines
+  EXPECT_GT(waited.pel.evaluations, inPlace.pel.evaluations);
+  // Translucent lines: the ray goes on past the line, differently with it, so it pauses at
+  // each test (twice in a tet where one crosses both surfaces) and goes on once it is done.
+  RenderSettings tinted = lines;
+  for (IsoSpec& iso : tinted.isosurfaces) iso.pel.opacity = 0.5f;
+  expectSameFrame(*fx.renderer, near, tinted, "translucent lines", true);
+  expectSameBits(*fx.renderer, near, tinted, &RenderSettings::pelBatch, "translucent lines, rays paused",
+                 true);
   // Two surfaces close together: many cells' segments cross both, so rays pause twice in one
-  // segment, also where the vector step took the next cell before the first test (Walk::tail).
-  RenderSettings close = lines;
-  close.isosurfaces[1].value = 0.004f;
-  expectSameFrame(*fx.renderer, near, close, "lines, two close translucent surfaces");
-  expectSameBits(*fx.renderer, near, close, &RenderSettings::pelBatch,
-                 "lines, two close translucent surfaces, rays paused for their tests");
-  // Tiles above 64x64 pixels keep no per-pixel walks: their rays do not pause, the tests run
-  // where they meet the surfaces.
-  RenderSettings big = lines;
-  big.tileSize = 80;
-  expectSameBits(*fx.renderer, near, big, &RenderSettings::pelBatch, "lines, translucent surfaces, 80x80 tiles");
+  // segment, also where the vector step took the next cell before the first test (Walk::tail);
+  // with opaque lines, rays have two tests waiting, the first line along the ray the one shown.
+  for (const float opacity : {1.0f, 0.5f}) {
+    RenderSettings close = lines;
+    close.isosurfaces[1].value = 0.004f;
+    for (IsoSpec& iso : close.isosurfaces) iso.pel.opacity = opacity;
+    const std::string what = opacity < 1.0f ? "translucent lines" : "lines";
+    expectSameFrame(*fx.renderer, near, close, what + ", two close translucent surfaces", true);
+    expectSameBits(*fx.renderer, near, close, &RenderSettings::pelBatch,
+                   what + ", two close translucent surfaces, tests at the tile's end", true);
+  }
+  // Tiles above 64x64 pixels keep no per-pixel walks: their rays do not pause, the tests of
+  // translucent lines run where they meet the surfaces.
+  for (const float opacity : {1.0f, 0.5f}) {
+    RenderSettings big = lines;
+    big.tileSize = 80;
+    for (IsoSpec& iso : big.isosurfaces) iso.pel.opacity = opacity;
+    expectSameBits(
+        *fx.renderer, near, big, &RenderSettings::pelBatch,
+        std::string(opacity < 1.0f ? "translucent lines" : "lines") + ", translucent surfaces, 80x80 tiles",
+        true);
+  }
 }
 
 // A renderer's PreIntegrator replaced between frames (as a sweep replaces it for a new TF):
