@@ -1,7 +1,7 @@
 #include "render/entry_scene.h"
 
 #include <embree3/rtcore.h>
-
+#include <immintrin.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -66,16 +66,102 @@ struct Raster {
   bool laterKept = false;
 };
 
+// A face's three edges for the raster. Edge k runs from vertex k to k + 1 and weighs the
+// vertex opposite it (k + 2). Its value at a point is computed from its lower vertex id, so
+// that the two faces that share it compute the same number; sg turns that into this face's
+// inner side. A point exactly on the edge (value 0) goes to the face for which sg is positive:
+// one of the two, since neighbouring faces facing the eye run along their common edge in
+// opposite directions. right: the edges whose value does not grow along a row.
+struct FaceEdges {
+  double ox[3], oy[3], ex[3], ey[3], sg[3], weight[3];
+  bool right[3];
+};
+
+// The face's key at the pixel centre (px, py) (the weighted sum of its edge values), NaN
+// where the centre is not inside; past where the face is out there and at every pixel to the
+// right of it.
+inline double pixelKey(const FaceEdges& f, double py, double px, bool& past) {
+  double v[3];
+  bool inside = true;
+  for (int k = 0; k < 3; ++k) {
+    v[k] = f.sg[k] * (f.ex[k] * (py - f.oy[k]) - f.ey[k] * (px - f.ox[k]));
+    const bool in = v[k] > 0.0 || (v[k] == 0.0 && f.sg[k] > 0.0);
+    inside = inside && in;
+    // Each edge's value is monotonic in px as rounded (a product by a constant, then a
+    // difference from one): where it falls along the row and is out here, finite, it is out
+    // at every pixel to the right, and so is the face.
+    past = past || (!in && f.right[k] && std::isfinite(v[k]));
+  }
+  if (!inside) return NAN;
+  double key = 0.0;
+  for (int k = 0; k < 3; ++k) key += v[k] * f.weight[k];
+  return key;
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#define PHOTIC_RASTER_VECTORS 1
+#pragma GCC diagnostic push
+// GCC 12 warns of uninitialised values in AVX-512 intrinsics that start from an undefined
+// vector (GCC bug 105593).
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+// pixelKey at the n <= 8 pixels x, x + 1, ... of row py in AVX-512 lanes, the same operations
+// (this file is built with -ffp-contract=off): bit j set where pixel x + j is inside, with its
+// key in keys[j], up to the first pixel the face is past (past then set).
+__attribute__((target("avx512f"))) unsigned rowChunk8(const FaceEdges& f, double py, int x, int n,
+                                                      double keys[8], bool& past) {
+  const __mmask8 valid = __mmask8((1u << n) - 1u);
+  const __m512d px = _mm512_add_pd(
+      _mm512_cvtepi32_pd(_mm256_add_epi32(_mm256_set1_epi32(x), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7))),
+      _mm512_set1_pd(0.5));
+  const __m512d zero = _mm512_setzero_pd(), inf = _mm512_set1_pd(INFINITY);
+  __mmask8 inside = valid, out = 0;
+  __m512d key = zero;
+  for (int k = 0; k < 3; ++k) {
+    // ex (py - oy) is the row's, the same number at every pixel.
+    const double rowPart = f.ex[k] * (py - f.oy[k]);
+    const __m512d v = _mm512_mul_pd(
+        _mm512_set1_pd(f.sg[k]),
+        _mm512_sub_pd(_mm512_set1_pd(rowPart),
+                      _mm512_mul_pd(_mm512_set1_pd(f.ey[k]), _mm512_sub_pd(px, _mm512_set1_pd(f.ox[k])))));
+    const __mmask8 in =
+        f.sg[k] > 0.0 ? _mm512_cmp_pd_mask(v, zero, _CMP_GE_OQ) : _mm512_cmp_pd_mask(v, zero, _CMP_GT_OQ);
+    inside &= in;
+    if (f.right[k]) out |= __mmask8(~in & _mm512_cmp_pd_mask(_mm512_abs_pd(v), inf, _CMP_LT_OQ));
+    key = _mm512_add_pd(key, _mm512_mul_pd(v, _mm512_set1_pd(f.weight[k])));
+  }
+  out &= valid;
+  // The pixels before the first one past.
+  const unsigned before = out ? (1u << __builtin_ctz(out)) - 1u : 0xffu;
+  past = out != 0;
+  _mm512_store_pd(keys, key);
+  return unsigned(inside) & before;
+}
+
+#pragma GCC diagnostic pop
+
+bool rasterVectors() {
+  static const bool available = __builtin_cpu_supports("avx512f");
+  return available;
+}
+#endif
+
 // Coverage::entries: per pixel of a W x H image the code of the nearest face whose image
 // (vertices projected by Camera::project: pixel coordinates and the depth along the view
 // axis) holds the pixel centre, kBoundary where none does; with later, also the other faces
 // that hold it, nearest first (Coverage::later). Rows in bands of kBand, the bands in
 // parallel, the faces of each in the scene's order: the result does not depend on the thread
-// count.
+// count. vectorRows: a face's rows 8 pixels at a time (rowChunk8) where the CPU can.
 Raster rasterise(int W, int H, bool perspective, const std::vector<glm::dvec3>& p, const uint32_t* indices,
-                 const std::vector<uint32_t>& faceCodes, const std::vector<RasterBox>& boxes, bool later) {
+                 const std::vector<uint32_t>& faceCodes, const std::vector<RasterBox>& boxes, bool later,
+                 bool vectorRows) {
   constexpr int kBand = 8;
   const int bands = (H + kBand - 1) / kBand;
+#if PHOTIC_RASTER_VECTORS
+  vectorRows = vectorRows && rasterVectors();
+#else
+  (void)vectorRows;
+#endif
   std::vector<std::vector<uint32_t>> inBand(static_cast<size_t>(bands));
   for (size_t i = 0; i < boxes.size(); ++i)
     for (int b = boxes[i].y0 / kBand; b <= boxes[i].y1 / kBand; ++b) inBand[size_t(b)].push_back(uint32_t(i));
@@ -114,59 +200,56 @@ Raster rasterise(int W, int H, bool perspective, const std::vector<glm::dvec3>& 
       const double area = (B.x - A.x) * (C.y - A.y) - (B.y - A.y) * (C.x - A.x);
       if (!(area != 0.0)) continue;  // edge-on: no centre strictly inside
       const double s = area > 0.0 ? 1.0 : -1.0;
-      // Edge k runs from vertex k to k + 1 and weighs the vertex opposite it (k + 2). Its value
-      // at a point is computed from its lower vertex id, so that the two faces that share it
-      // compute the same number; sg turns that into this face's inner side. A point exactly
-      // on the edge (value 0) goes to the face for which sg is positive: one of the two,
-      // since neighbouring faces facing the eye run along their common edge in opposite
-      // directions.
-      double ox[3], oy[3], ex[3], ey[3], sg[3], weight[3];
+      FaceEdges f;  // (the edge values' rule: FaceEdges)
       for (int k = 0; k < 3; ++k) {
         const uint32_t i0 = t[k], i1 = t[(k + 1) % 3];
         const bool up = i0 < i1;
         const glm::dvec3& lo = up ? p[i0] : p[i1];
         const glm::dvec3& hi = up ? p[i1] : p[i0];
-        ox[k] = lo.x;
-        oy[k] = lo.y;
-        ex[k] = hi.x - lo.x;
-        ey[k] = hi.y - lo.y;
-        sg[k] = up ? s : -s;
+        f.ox[k] = lo.x;
+        f.oy[k] = lo.y;
+        f.ex[k] = hi.x - lo.x;
+        f.ey[k] = hi.y - lo.y;
+        f.sg[k] = up ? s : -s;
         const double z = p[t[(k + 2) % 3]].z;
-        weight[k] = (perspective ? -1.0 / z : z) / std::abs(area);
+        f.weight[k] = (perspective ? -1.0 / z : z) / std::abs(area);
+        // The edges whose value does not grow along a row (sg ey >= 0).
+        f.right[k] = f.sg[k] * f.ey[k] >= 0.0;
       }
-      // The edges whose value does not grow along a row (sg ey >= 0).
-      bool right[3];
-      for (int k = 0; k < 3; ++k) right[k] = sg[k] * ey[k] >= 0.0;
+      const uint32_t code = faceCodes[box.face];
       for (int y = std::max(box.y0, yb0); y <= std::min(box.y1, yb1); ++y) {
         const double py = y + 0.5;
         double* const row = later ? nullptr : nearest.data() + size_t(y - yb0) * size_t(W);
         uint32_t* const first = entries.data() + size_t(y) * size_t(W);
-        for (int x = box.x0; x <= box.x1; ++x) {
-          const double px = x + 0.5;
-          double v[3];
-          bool inside = true, past = false;
-          for (int k = 0; k < 3; ++k) {
-            v[k] = sg[k] * (ex[k] * (py - oy[k]) - ey[k] * (px - ox[k]));
-            const bool in = v[k] > 0.0 || (v[k] == 0.0 && sg[k] > 0.0);
-            inside = inside && in;
-            // Each edge's value is monotonic in px as rounded (a product by a constant, then
-            // a difference from one): where it falls along the row and is out here, finite,
-            // it is out at every pixel to the right, and so is the face.
-            past = past || (!in && right[k] && std::isfinite(v[k]));
-          }
-          if (past) break;
-          if (!inside) continue;
-          double key = 0.0;
-          for (int k = 0; k < 3; ++k) key += v[k] * weight[k];
+        const auto take = [&](int x, double key) {
           if (later) {
             // What the nearest rule below would consider (key < inf: not NaN, not inf).
             if (key < INFINITY)
-              held.push_back(
-                  Held{uint32_t(y - yb0) * uint32_t(span) + uint32_t(x - x0), faceCodes[box.face], key});
+              held.push_back(Held{uint32_t(y - yb0) * uint32_t(span) + uint32_t(x - x0), code, key});
           } else if (key < row[x]) {
             row[x] = key;
-            first[x] = faceCodes[box.face];
+            first[x] = code;
           }
+        };
+#if PHOTIC_RASTER_VECTORS
+        if (vectorRows) {
+          for (int x = box.x0; x <= box.x1; x += 8) {
+            alignas(64) double keys[8];
+            bool past = false;
+            for (unsigned m = rowChunk8(f, py, x, std::min(8, box.x1 - x + 1), keys, past); m; m &= m - 1) {
+              const int j = __builtin_ctz(m);
+              take(x + j, keys[j]);
+            }
+            if (past) break;
+          }
+          continue;
+        }
+#endif
+        for (int x = box.x0; x <= box.x1; ++x) {
+          bool past = false;
+          const double key = pixelKey(f, py, x + 0.5, past);
+          if (past) break;
+          if (!std::isnan(key)) take(x, key);
         }
       }
     }
@@ -298,7 +381,8 @@ EntryScene::~EntryScene() {
   delete impl_;
 }
 
-EntryScene::Coverage EntryScene::coverage(const Camera& camera, int shift, bool entries, bool later) const {
+EntryScene::Coverage EntryScene::coverage(const Camera& camera, int shift, bool entries, bool later,
+                                          bool vectorRows) const {
   Coverage c;
   c.shift = std::clamp(shift, 0, 8);
   const int W = camera.width(), H = camera.height(), block = 1 << c.shift;
@@ -356,7 +440,8 @@ EntryScene::Coverage EntryScene::coverage(const Camera& camera, int shift, bool 
   }
   if (entries) {
     c.width = W;
-    Raster r = rasterise(W, H, perspective, exact, impl_->indices, impl_->faceCodes, boxes, later);
+    Raster r =
+        rasterise(W, H, perspective, exact, impl_->indices, impl_->faceCodes, boxes, later, vectorRows);
     c.entries = std::move(r.entries);
     c.laterStart = std::move(r.laterStart);
     c.later = std::move(r.later);

@@ -100,7 +100,10 @@ class EntryScene {
       return true;
     }
   };
-  Coverage coverage(const Camera& camera, int shift, bool entries = false, bool later = false) const;
+  // vectorRows: the raster's rows 8 pixels at a time in AVX-512 lanes where the CPU has them
+  // (the same operations, so the same coverage); false: one pixel at a time (for the tests).
+  Coverage coverage(const Camera& camera, int shift, bool entries = false, bool later = false,
+                    bool vectorRows = true) const;
 
   double buildSeconds() const { return buildSeconds_; }
   uint64_t bytes() const { return bytes_; }

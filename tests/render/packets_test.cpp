@@ -390,6 +390,8 @@ TEST(Packets, RasterGivesPixelCentresOnEdgesToOneFace) {
   EXPECT_TRUE(all.later.empty());
   EXPECT_EQ(all.laterFaces(32, 32).count, 0u);
   EXPECT_EQ(all.entries, c.entries);
+  // The rows one pixel at a time give every centre on an edge to the same face as 8 at a time.
+  EXPECT_EQ(entry.coverage(cam, 2, true, false, false).entries, c.entries);
   std::printf("[ raster ] grid seen along z: %d centres, %d on another face than Embree's\n", inside, other);
 }
 
@@ -538,6 +540,32 @@ TEST_P(DatasetPackets, CoverageHoldsEveryEntry) {
       }
     EXPECT_GT(entries, 0);
     EXPECT_GT(culled, 0);
+  }
+}
+
+// The raster's rows 8 pixels at a time in AVX-512 lanes against one pixel at a time: the
+// same entries and later faces, bit for bit (the same operations), at image sizes whose rows
+// end inside a chunk of 8, and in both projections.
+TEST_P(DatasetPackets, RasterRowsInVectorLanesAreTheScalarRows) {
+  PHOTIC_REQUIRE_DATASETS(dir);
+  TetMesh mesh = loadMesh(dir + "/" + GetParam());
+  const EntryScene entry(mesh);
+  for (const Camera& cam :
+       {test::lookAt({1.3, -2.0, 1.1}, 181, 139, 35.0), test::lookAt({-2.2, 0.4, -0.8}, 256, 256, 28.0),
+        test::lookAt({0.4, 2.2, 0.3}, 123, 101, 30.0, Projection::Orthographic, 1.2)}) {
+    for (const bool later : {false, true}) {
+      const EntryScene::Coverage v = entry.coverage(cam, 2, true, later, true);
+      const EntryScene::Coverage s = entry.coverage(cam, 2, true, later, false);
+      ASSERT_FALSE(s.empty());
+      size_t entered = 0;
+      for (const uint32_t f : s.entries) entered += f != kBoundary;
+      EXPECT_GT(entered, 1000u) << GetParam();
+      EXPECT_EQ(v.entries, s.entries) << GetParam() << (later ? ", later faces" : "");
+      EXPECT_EQ(v.laterStart, s.laterStart) << GetParam();
+      EXPECT_EQ(v.later, s.later) << GetParam();
+      EXPECT_EQ(v.laterKept, s.laterKept) << GetParam();
+      EXPECT_EQ(v.depth, s.depth) << GetParam();
+    }
   }
 }
 
