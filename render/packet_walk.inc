@@ -388,16 +388,17 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
   // The ray of covered pixel cv begun into w and out (false: it enters nothing, and its pixel
   // is written).
   auto begin = [&](const Covered& cv, Walk& w, PixelOut& out) {
+    const int x = x0 + cv.pixel % tileW, y = y0 + cv.pixel / tileW;
     w = Walk{};
     out = PixelOut{};
     out.pelHint = &hint;
     out.pelWait = waitFor;
-    out.framePixel = size_t(y0 + cv.pixel / tileW) * size_t(frame.width) + size_t(x0 + cv.pixel % tileW);
+    out.framePixel = size_t(y) * size_t(frame.width) + size_t(x);
     out.canPause = pooled;
     out.farthestEntry = cv.farthest;
     const Ray& ray = cv.ray;
     const float back = startDistance(ray);
-    out.entriesFrom(coverage, x0 + cv.pixel % tileW, y0 + cv.pixel / tileW);
+    out.entriesFrom(coverage, x, y);
     const Ray from{ray.origin - back * ray.direction, ray.direction};
     if (beginWalk<kIso>(from, back, entry, out.firstFace, w, stats, &cv.plane))
       return true;
