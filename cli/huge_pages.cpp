@@ -199,17 +199,34 @@ void photic::keepFreedBlocks(bool on) { kept.setOn(on); }
 // faulted in again, 4 kB at a time (about 9 us a page on the machine of docs/performance.md).
 // A loader's buffers and a frame's rasters are such blocks: opening the torso's .vtu and
 // rendering it took 6,400 page faults, 3,800 with this (docs/performance.md item 37). Blocks
-// of kHugeFrom and more are still mapped (the threshold is below them), and prepareScene's
-// malloc_trim still returns what loading freed. Not under the sanitizers, whose allocators
-// ignore malloc's settings.
+// of kHugeFrom and more are still mapped (the threshold is below them), and
+// releaseFreedHeap() returns what loading freed when it is much. Not under the sanitizers,
+// whose allocators ignore malloc's settings.
 void photic::tuneMalloc() {
   mallopt(M_MMAP_THRESHOLD, int(kHugeFrom - 1));
   mallopt(M_TRIM_THRESHOLD, int(kKeptBytes));
+}
+
+// What a scene's load and preparation leave freed on malloc's heaps: 3.4-4.7 MB after the
+// .vtu of the torso, Blunt Fin, Oxygen Post and torus64 (their big buffers are mapped blocks,
+// unmapped when freed), 15 MB after implicit_tangle's build, 27 MB after tetgen_bumpy's.
+// Trimming a few MB made a fresh process's first frame fault them in again, in the threads'
+// arenas too: 3-4 % of the torso's and Oxygen Post's frame (docs/performance.md item 59).
+// More than kKeptHeap (a parser's or a builder's many small blocks) still goes back.
+bool photic::releaseFreedHeap() {
+  constexpr std::size_t kKeptHeap = std::size_t(16) << 20;
+  if (mallinfo2().fordblks <= kKeptHeap) return false;
+  malloc_trim(0);
+  return true;
 }
 
 #else
 
 void photic::keepFreedBlocks(bool) {}
 void photic::tuneMalloc() {}
+bool photic::releaseFreedHeap() {
+  malloc_trim(0);
+  return true;
+}
 
 #endif

@@ -14,4 +14,9 @@ void keepFreedBlocks(bool on);
 // main.
 void tuneMalloc();
 
+// After a scene is loaded and prepared: gives malloc's freed heap memory back to the system
+// (malloc_trim) when there is more than 16 MB of it, and keeps it, already faulted in, for the
+// frames otherwise. Returns whether it trimmed.
+bool releaseFreedHeap();
+
 }  // namespace photic

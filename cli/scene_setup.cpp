@@ -1,14 +1,12 @@
 #include "cli/scene_setup.h"
 
-#include "cli/commands.h"
-#include "cli/huge_pages.h"
-
-#include <malloc.h>
+#include <tbb/task_group.h>
 
 #include <cstdio>
 #include <nlohmann/json.hpp>
-#include <tbb/task_group.h>
 
+#include "cli/commands.h"
+#include "cli/huge_pages.h"
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/scene_camera.h"
@@ -137,9 +135,9 @@ std::unique_ptr<PreparedScene> prepareScene(const SceneDesc& scene) {
   p->mesh.releaseTopology();
   std::vector<glm::vec3>().swap(p->gradients.tetGradient);
   std::vector<glm::vec3>().swap(p->gradients.vertexGradient);
-  // Give what loading and these releases freed back to the system: glibc keeps freed heap
-  // pages resident otherwise (the parser's buffers, the raw mesh), hundreds of MB on a big mesh.
-  malloc_trim(0);
+  // What loading and these releases freed: back to the system when it is much (glibc keeps
+  // freed heap pages resident otherwise), kept for the frames when it is a few MB.
+  releaseFreedHeap();
   // From here big blocks freed are kept for the frames' layers (cli/huge_pages.h).
   keepFreedBlocks(true);
   p->times.firstRay = all.seconds();

@@ -2,11 +2,15 @@
 // its own (it replaces them for the whole program): big blocks 2 MB-aligned, freed ones kept
 // for the next request of the same rounded size only while keepFreedBlocks(true) holds, at
 // most 16 of them and 128 MB in all, the oldest given back first; the aligned forms give the
-// same blocks; requests that cannot be met still throw std::bad_alloc.
+// same blocks; requests that cannot be met still throw std::bad_alloc; releaseFreedHeap() gives
+// freed heap memory back only when there is much of it.
 #include <gtest/gtest.h>
+#include <malloc.h>
 
 #include <algorithm>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <new>
 #include <vector>
@@ -169,6 +173,55 @@ TEST(HugePages, AlignedTypesGetTheSameBlocks) {
   ::operator delete(big, std::align_val_t(4 * kMB));
   EXPECT_THROW(static_cast<void>(::operator new(SIZE_MAX / 2, a32)), std::bad_alloc);
   EXPECT_EQ(::operator new(SIZE_MAX / 2, a32, std::nothrow), nullptr);
+}
+
+// The process's resident bytes (/proc/self/statm's second field, in pages).
+size_t residentBytes() {
+  std::FILE* f = std::fopen("/proc/self/statm", "r");
+  unsigned long size = 0, resident = 0;
+  const bool read = f && std::fscanf(f, "%lu %lu", &size, &resident) == 2;
+  if (f) std::fclose(f);
+  return read ? size_t(resident) * 4096 : 0;
+}
+
+// n bytes in small heap blocks (4 kB each, below every mapping threshold), touched, then freed
+// in the order they came, so that they merge back into one free stretch of the heap.
+void touchAndFree(size_t n, std::vector<char*>& keep) {
+  std::vector<char*> blocks;
+  for (size_t done = 0; done < n; done += 4096) {
+    blocks.push_back(static_cast<char*>(std::malloc(4096)));
+    std::memset(blocks.back(), 0x11, 4096);
+  }
+  // One small block kept past them, so that they are not the heap's top (which free trims
+  // past a threshold of its own).
+  keep.push_back(static_cast<char*>(std::malloc(64)));
+  for (char* b : blocks) std::free(b);
+}
+
+TEST(HugePages, AFewMegabytesOfFreedHeapStayForTheFrames) {
+  PHOTIC_SKIP_UNDER_SANITIZERS();
+  photic::tuneMalloc();  // as main does
+  // ctest runs each test in a process of its own; in one process with the others, their freed
+  // blocks may already be more than the few MB this is about.
+  if (mallinfo2().fordblks > 8 * kMB) GTEST_SKIP() << "the heap holds other tests' freed blocks";
+  std::vector<char*> keep;
+  touchAndFree(4 * kMB, keep);
+  const size_t before = residentBytes();
+  EXPECT_FALSE(photic::releaseFreedHeap());
+  // Still resident: the next blocks need no page faults.
+  EXPECT_GE(residentBytes() + kMB, before);
+  for (char* b : keep) std::free(b);
+}
+
+TEST(HugePages, MuchFreedHeapGoesBackToTheSystem) {
+  PHOTIC_SKIP_UNDER_SANITIZERS();
+  photic::tuneMalloc();
+  std::vector<char*> keep;
+  touchAndFree(64 * kMB, keep);
+  const size_t before = residentBytes();
+  EXPECT_TRUE(photic::releaseFreedHeap());
+  EXPECT_LE(residentBytes() + 48 * kMB, before) << before << " bytes resident before the release";
+  for (char* b : keep) std::free(b);
 }
 
 }  // namespace
