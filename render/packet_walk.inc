@@ -174,6 +174,20 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
     float farthest;
     int pixel;
   };
+  // The planes of the boundary faces the tile's rays leave by (boundaryT's), by face code in
+  // a small direct-mapped cache: neighbouring rays mostly leave by the same face.
+  constexpr uint32_t kExitPlanes = 16;
+  uint32_t exitCode[kExitPlanes];
+  FacePlane exitPlanes[kExitPlanes];
+  std::fill(exitCode, exitCode + kExitPlanes, kBoundary);
+  auto exitPlane = [&](uint32_t code) -> const FacePlane& {
+    const uint32_t slot = (code ^ (code >> 4)) % kExitPlanes;
+    if (exitCode[slot] != code) {
+      exitPlanes[slot] = facePlane(code);
+      exitCode[slot] = code;
+    }
+    return exitPlanes[slot];
+  };
   int scan = 0;  // the tile's next pixel nextCovered looks at
   uint32_t lastFace = kBoundary;
   FacePlane lastPlane{glm::dvec3(0.0), glm::dvec3(0.0)};
@@ -578,7 +592,9 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
         for (uint32_t m = boundaryBits; m; m &= m - 1) {
           const int i = __builtin_ctz(m);
           const glm::vec3 o(L.o[0][i], L.o[1][i], L.o[2][i]), d(L.d[0][i], L.d[1][i], L.d[2][i]);
-          t[i] = boundaryT(o, d, uint32_t(leaveCode[i]), t[i]);
+          // boundaryT, with the face's plane from the tile's cache.
+          const double planeT = exitPlane(uint32_t(leaveCode[i])).t(Ray{o, d});
+          if (std::isfinite(planeT)) t[i] = static_cast<float>(planeT);
         }
         tOut = ld(t);
       }
