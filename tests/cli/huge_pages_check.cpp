@@ -6,6 +6,7 @@
 // freed heap memory back only when there is much of it.
 #include <gtest/gtest.h>
 #include <malloc.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdint>
@@ -181,7 +182,7 @@ size_t residentBytes() {
   unsigned long size = 0, resident = 0;
   const bool read = f && std::fscanf(f, "%lu %lu", &size, &resident) == 2;
   if (f) std::fclose(f);
-  return read ? size_t(resident) * 4096 : 0;
+  return read ? size_t(resident) * size_t(sysconf(_SC_PAGESIZE)) : 0;
 }
 
 // n bytes in small heap blocks (4 kB each, below every mapping threshold), touched, then freed
