@@ -81,6 +81,17 @@ struct PieceLanes {
   }
 };
 
+// PreIntegrator::pieceOf(s) from the TF's control points (PacketPieces::points, NaN after the
+// last): how many of them are at most s, with no branch (the bucket search's steps mispredict,
+// once per ray). NaN s gives 0, as pieceOf.
+inline int piecesBelow(const float* points, float s) {
+  const vf sv = c(s);
+  int n = 0;
+  for (int k = 0; k < kPieceRowLength; k += kW)
+    n += __builtin_popcount(bits(cmp<_CMP_LE_OQ>(ld(points + k), sv)));
+  return n;
+}
+
 // PreIntegrator::thinSegment by lanes, operation for operation: the colour and alpha of piece
 // p's segment from scalar sf to sb over length len, and the lanes where the series applies
 // (a transparent piece, or both optical depths below kThinPiece). want: the lanes that count
@@ -240,6 +251,7 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
   const float (*const pieceRows)[kPieceRowLength] = packetPieces.rows;
   static_assert(kPermutePieces <= kPieceRowLength, "the rows hold every piece the permutes take");
   const bool permute = pieces <= size_t(kPermutePieces);
+  const bool pointsFit = packetPieces.pointsFit;
 
   auto storePixel = [&](int p, const PixelOut& out) {
     const int x = x0 + p % tileW, y = y0 + p / tileW;
@@ -248,7 +260,7 @@ void Renderer::PHOTIC_PK_TRACE(const Camera& camera, const RenderSettings& s, co
   };
   // Lane i's TF piece, looked up from the scalar sIn when not known (-1), and its record.
   auto putPiece = [&](int i, int& piece, float sIn) {
-    if (piece < 0) piece = pre_.pieceOf(sIn);
+    if (piece < 0) piece = pointsFit ? piecesBelow(packetPieces.points, sIn) : pre_.pieceOf(sIn);
     L.piece[i] = piece;
     for (int k = 0; k < kPieceFields; ++k) L.p.f[k][i] = pieceTable[piece].f[k];
   };

@@ -702,6 +702,11 @@ constexpr int kPieceRowLength = 32;
 struct Renderer::PacketPieces {
   std::vector<PieceRow> table;
   alignas(64) float rows[kPieceFields][kPieceRowLength] = {};
+  // The TF's control points (the upper ends of all pieces but the last), NaN after them,
+  // where they fit (pointsFit): PreIntegrator::pieceOf(s) is how many of them are at most s,
+  // counted by compares without a branch (piecesBelow) where the lanes take a new ray.
+  alignas(64) float points[kPieceRowLength];
+  bool pointsFit = false;
 };
 
 std::shared_ptr<const Renderer::PacketPieces> Renderer::packetPieces() const {
@@ -719,6 +724,10 @@ std::shared_ptr<const Renderer::PacketPieces> Renderer::packetPieces() const {
       if (i < size_t(kPieceRowLength)) out->rows[k][i] = fields[k];
     }
   }
+  std::fill(std::begin(out->points), std::end(out->points), std::numeric_limits<float>::quiet_NaN());
+  out->pointsFit = pieces <= size_t(kPieceRowLength) + 1;
+  if (out->pointsFit)
+    for (size_t i = 0; i + 1 < pieces; ++i) out->points[i] = pre.piece(int(i)).hi;
   return out;
 }
 

@@ -434,12 +434,14 @@ TEST(Packets, ThickSegmentsAndOpaqueVolumes) {
 }
 
 // The lanes that cross into a new TF piece load it by permutes of the table's rows where it
-// has few enough pieces (8 at 8 lanes, 32 at 16), else one lane at a time: a TF of 7 pieces,
-// and one of 41 (34 of its control points beyond the field's values), both bit for bit the
-// one-ray walk's at each width. Thin pieces on a fine grid, so that most segments cross at
-// most one control point (the vector step's case).
+// has few enough pieces (8 at 8 lanes, 32 at 16), else one lane at a time; a new ray's first
+// piece is counted from the control points where there are at most 32 of them, else searched
+// (PreIntegrator::pieceOf). TFs of 7, 33, 34 and 41 pieces (up to 34 of their control points
+// beyond the field's values), each bit for bit the one-ray walk's at each width. Thin pieces
+// on a fine grid, so that most segments cross at most one control point (the vector step's
+// case).
 TEST(Packets, PiecesLoadedByPermutesOrLaneByLane) {
-  for (int beyond : {0, 34}) {
+  for (int beyond : {0, 26, 27, 34}) {
     std::vector<TfPoint> pts;
     for (int i = 0; i < 6; ++i)
       pts.push_back(TfPoint{-0.25f + 0.1f * float(i), glm::vec3(0.1f + 0.16f * float(i), 0.5f, 0.9f - 0.15f * float(i)),
