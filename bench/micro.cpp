@@ -22,6 +22,10 @@
 //                        neighbours as the walk does. Reported per step; "mismatched"
 //                        counts exits other than the walk's own (its frame's origin is
 //                        rebuilt from the log; 0 expected).
+//   EntryRaster/<scene>  the frame's raster of entry faces (Renderer::entryRaster: the
+//                        coverage blocks, each pixel's first face and its later ones) of
+//                        a 1024x1024 frame, the scene's own view. Reported per raster;
+//                        "pixels" counts those with a first face.
 //   TableLookup/<scene>  PreIntegrator::segment along the same rays (each segment's scalars
 //                        and length from the log, the TF piece carried from one segment to
 //                        the next as the walk carries it), composited. Reported per segment;
@@ -310,6 +314,22 @@ void TableLookup(benchmark::State& state, const std::string& file) {
       benchmark::Counter(n * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
+void EntryRaster(benchmark::State& state, const std::string& file) {
+  const SceneDesc scene =
+      parseSceneFile(std::string(PHOTIC_SOURCE_DIR) + "/" + file, {"image.width=1024", "image.height=1024"});
+  const std::unique_ptr<cli::PreparedScene> prepared = cli::prepareScene(scene);
+  const Camera camera = cli::sceneCamera(scene, prepared->mesh);
+  const RenderSettings settings = makeRenderSettings(scene, prepared->mesh.normalization);
+  size_t pixels = 0;
+  for (auto _ : state) {
+    const EntryScene::Coverage raster = prepared->renderer->entryRaster(camera, settings);
+    pixels = size_t(std::count_if(raster.entries.begin(), raster.entries.end(),
+                                  [](uint32_t f) { return f != kBoundary; }));
+    benchmark::DoNotOptimize(pixels);
+  }
+  state.counters["pixels"] = double(pixels);
+}
+
 }  // namespace
 }  // namespace photic
 
@@ -329,6 +349,12 @@ int main(int argc, char** argv) {
     name = name.substr(0, name.size() - 5);
     benchmark::RegisterBenchmark(("ExitFace/" + name).c_str(), ExitFace, std::string(file))->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark(("TableLookup/" + name).c_str(), TableLookup, std::string(file))
+        ->Unit(benchmark::kMillisecond);
+  }
+  for (const char* file :
+       {"datasets/scenes/torso.json", "datasets/scenes/bluntfin.json", "datasets/scenes/oxygen_post.json"}) {
+    const std::string name = std::string(file).substr(std::string(file).rfind('/') + 1);
+    benchmark::RegisterBenchmark(("EntryRaster/" + name).c_str(), EntryRaster, std::string(file))
         ->Unit(benchmark::kMillisecond);
   }
   benchmark::Initialize(&argc, argv);

@@ -105,37 +105,46 @@ inline double pixelKey(const FaceEdges& f, double py, double px, bool& past) {
 // vector (GCC bug 105593).
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-// pixelKey at the n <= 8 pixels x, x + 1, ... of row py in AVX-512 lanes, the same operations
-// (this file is built with -ffp-contract=off): bit j set where pixel x + j is inside, with its
-// key in keys[j], up to the first pixel the face is past (past then set).
-__attribute__((target("avx512f"))) unsigned rowChunk8(const FaceEdges& f, double py, int x, int n,
-                                                      double keys[8], bool& past) {
-  const __mmask8 valid = __mmask8((1u << n) - 1u);
-  const __m512d px = _mm512_add_pd(
-      _mm512_cvtepi32_pd(_mm256_add_epi32(_mm256_set1_epi32(x), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7))),
-      _mm512_set1_pd(0.5));
-  const __m512d zero = _mm512_setzero_pd(), inf = _mm512_set1_pd(INFINITY);
-  __mmask8 inside = valid, out = 0;
-  __m512d key = zero;
+// pixelKey along row py from x0 to x1 (inclusive) in AVX-512 lanes, 8 pixels to a chunk, the
+// same operations (this file is built with -ffp-contract=off): chunk c's bit j set in
+// inside[c] where pixel x0 + 8c + j is inside, with its key in keys[8c + j], up to the first
+// pixel the face is past, whose chunk is the last. Returns the chunks computed.
+__attribute__((target("avx512f"))) int rowRun8(const FaceEdges& f, double py, int x0, int x1, double* keys,
+                                               uint8_t* inside) {
+  const __m512d zero = _mm512_setzero_pd(), inf = _mm512_set1_pd(INFINITY), half = _mm512_set1_pd(0.5);
+  const __m256i lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  __m512d sg[3], rowPart[3], ey[3], ox[3], weight[3];
   for (int k = 0; k < 3; ++k) {
+    sg[k] = _mm512_set1_pd(f.sg[k]);
     // ex (py - oy) is the row's, the same number at every pixel.
-    const double rowPart = f.ex[k] * (py - f.oy[k]);
-    const __m512d v = _mm512_mul_pd(
-        _mm512_set1_pd(f.sg[k]),
-        _mm512_sub_pd(_mm512_set1_pd(rowPart),
-                      _mm512_mul_pd(_mm512_set1_pd(f.ey[k]), _mm512_sub_pd(px, _mm512_set1_pd(f.ox[k])))));
-    const __mmask8 in =
-        f.sg[k] > 0.0 ? _mm512_cmp_pd_mask(v, zero, _CMP_GE_OQ) : _mm512_cmp_pd_mask(v, zero, _CMP_GT_OQ);
-    inside &= in;
-    if (f.right[k]) out |= __mmask8(~in & _mm512_cmp_pd_mask(_mm512_abs_pd(v), inf, _CMP_LT_OQ));
-    key = _mm512_add_pd(key, _mm512_mul_pd(v, _mm512_set1_pd(f.weight[k])));
+    rowPart[k] = _mm512_set1_pd(f.ex[k] * (py - f.oy[k]));
+    ey[k] = _mm512_set1_pd(f.ey[k]);
+    ox[k] = _mm512_set1_pd(f.ox[k]);
+    weight[k] = _mm512_set1_pd(f.weight[k]);
   }
-  out &= valid;
-  // The pixels before the first one past.
-  const unsigned before = out ? (1u << __builtin_ctz(out)) - 1u : 0xffu;
-  past = out != 0;
-  _mm512_store_pd(keys, key);
-  return unsigned(inside) & before;
+  int c = 0;
+  for (int x = x0; x <= x1; x += 8) {
+    const int n = std::min(8, x1 - x + 1);
+    const __mmask8 valid = __mmask8((1u << n) - 1u);
+    const __m512d px = _mm512_add_pd(_mm512_cvtepi32_pd(_mm256_add_epi32(_mm256_set1_epi32(x), lanes)), half);
+    __mmask8 in = valid, out = 0;
+    __m512d key = zero;
+    for (int k = 0; k < 3; ++k) {
+      const __m512d v =
+          _mm512_mul_pd(sg[k], _mm512_sub_pd(rowPart[k], _mm512_mul_pd(ey[k], _mm512_sub_pd(px, ox[k]))));
+      const __mmask8 edgeIn =
+          f.sg[k] > 0.0 ? _mm512_cmp_pd_mask(v, zero, _CMP_GE_OQ) : _mm512_cmp_pd_mask(v, zero, _CMP_GT_OQ);
+      in &= edgeIn;
+      if (f.right[k]) out |= __mmask8(~edgeIn & _mm512_cmp_pd_mask(_mm512_abs_pd(v), inf, _CMP_LT_OQ));
+      key = _mm512_add_pd(key, _mm512_mul_pd(v, weight[k]));
+    }
+    out &= valid;
+    _mm512_storeu_pd(keys + 8 * c, key);
+    // The pixels before the first one past.
+    inside[c++] = uint8_t(unsigned(in) & (out ? (1u << __builtin_ctz(out)) - 1u : 0xffu));
+    if (out) break;
+  }
+  return c;
 }
 
 #pragma GCC diagnostic pop
@@ -151,7 +160,7 @@ bool rasterVectors() {
 // axis) holds the pixel centre, kBoundary where none does; with later, also the other faces
 // that hold it, nearest first (Coverage::later). Rows in bands of kBand, the bands in
 // parallel, the faces of each in the scene's order: the result does not depend on the thread
-// count. vectorRows: a face's rows 8 pixels at a time (rowChunk8) where the CPU can.
+// count. vectorRows: a face's rows 8 pixels at a time (rowRun8) where the CPU can.
 Raster rasterise(int W, int H, bool perspective, const std::vector<glm::dvec3>& p, const uint32_t* indices,
                  const std::vector<uint32_t>& faceCodes, const std::vector<RasterBox>& boxes, bool later,
                  bool vectorRows) {
@@ -177,10 +186,13 @@ Raster rasterise(int W, int H, bool perspective, const std::vector<glm::dvec3>& 
     // The nearest face's key at each pixel of the band: minus the inverse depth (perspective,
     // where 1/depth is affine in the image) or the depth (orthographic).
     std::vector<double> nearest(later ? 0 : size_t(yb1 - yb0 + 1) * size_t(W), INFINITY);
-    // With later, every face a centre lies in, in the band's order of faces: (pixel of the
-    // band, face code, key), sorted below.
-    // The thread's, kept from band to band and frame to frame (docs/performance.md item 47).
+    // With later, the faces of the pixels that more than one face's image holds, in the
+    // band's order of faces: (pixel of the band, face code, key), sorted below; a pixel's
+    // first face is held only once a second one comes (faces[q]: 0, 1 or 2 for more). The
+    // thread's, kept from band to band and frame to frame (docs/performance.md item 47).
     thread_local std::vector<Held> held;
+    thread_local std::vector<uint8_t> faces;
+    thread_local std::vector<double> firstKey;  // the first face's key, where faces[q] is 1
     held.clear();
     // With later: the columns the band's faces reach, [x0, x0 + span), which its pixels
     // are held by (the passes over them below skip the rest of the band's rows).
@@ -191,6 +203,17 @@ Raster rasterise(int W, int H, bool perspective, const std::vector<glm::dvec3>& 
         x1 = std::max(x1, boxes[i].x1);
       }
     const int span = std::max(0, x1 - x0 + 1);
+    // A row's keys and chunks (rowRun8), the thread's.
+    thread_local std::vector<double> rowKeys;
+    thread_local std::vector<uint8_t> rowInside;
+    if (vectorRows) {
+      rowKeys.resize(size_t(W) + 8);
+      rowInside.resize(size_t(W) / 8 + 2);
+    }
+    if (later) {
+      faces.assign(size_t(yb1 - yb0 + 1) * size_t(span), 0);
+      firstKey.resize(faces.size());
+    }
     for (const uint32_t i : inBand[size_t(b)]) {
       const RasterBox& box = boxes[i];
       const uint32_t* const t = indices + 3 * size_t(box.face);
@@ -223,9 +246,23 @@ Raster rasterise(int W, int H, bool perspective, const std::vector<glm::dvec3>& 
         uint32_t* const first = entries.data() + size_t(y) * size_t(W);
         const auto take = [&](int x, double key) {
           if (later) {
-            // What the nearest rule below would consider (key < inf: not NaN, not inf).
-            if (key < INFINITY)
-              held.push_back(Held{uint32_t(y - yb0) * uint32_t(span) + uint32_t(x - x0), code, key});
+            // What the nearest rule would consider (key < inf: not NaN, not inf). A pixel's
+            // first face goes into entries, and into held with the second.
+            if (key < INFINITY) {
+              const uint32_t q = uint32_t(y - yb0) * uint32_t(span) + uint32_t(x - x0);
+              uint8_t& n = faces[q];
+              if (n == 0) {
+                n = 1;
+                first[x] = code;
+                firstKey[q] = key;
+                return;
+              }
+              if (n == 1) {
+                held.push_back(Held{q, first[x], firstKey[q]});
+                n = 2;
+              }
+              held.push_back(Held{q, code, key});
+            }
           } else if (key < row[x]) {
             row[x] = key;
             first[x] = code;
@@ -233,15 +270,12 @@ Raster rasterise(int W, int H, bool perspective, const std::vector<glm::dvec3>& 
         };
 #if PHOTIC_RASTER_VECTORS
         if (vectorRows) {
-          for (int x = box.x0; x <= box.x1; x += 8) {
-            alignas(64) double keys[8];
-            bool past = false;
-            for (unsigned m = rowChunk8(f, py, x, std::min(8, box.x1 - x + 1), keys, past); m; m &= m - 1) {
-              const int j = __builtin_ctz(m);
-              take(x + j, keys[j]);
+          const int chunks = rowRun8(f, py, box.x0, box.x1, rowKeys.data(), rowInside.data());
+          for (int k = 0; k < chunks; ++k)
+            for (unsigned m = rowInside[size_t(k)]; m; m &= m - 1) {
+              const int j = 8 * k + __builtin_ctz(m);
+              take(box.x0 + j, rowKeys[size_t(j)]);
             }
-            if (past) break;
-          }
           continue;
         }
 #endif
@@ -253,29 +287,24 @@ Raster rasterise(int W, int H, bool perspective, const std::vector<glm::dvec3>& 
         }
       }
     }
-    // No face holds a pixel of the band: its entries and counts stay as assigned.
+    // No pixel of the band that more than one face holds: its entries are the pixels' one
+    // face or as assigned, their counts 0.
     if (!later || held.empty()) return;
-    // By pixel (a counting sort, stable: each pixel's in the band's order of faces), then each
-    // pixel's by key, stably (ties in the scene's order): nearest first, the face the nearest
-    // rule keeps.
-    const size_t pixels = size_t(yb1 - yb0 + 1) * size_t(span);
-    thread_local std::vector<uint32_t> start, at;
-    thread_local std::vector<Held> sorted;
-    start.assign(pixels + 1, 0u);
-    for (const Held& h : held) ++start[h.pixel + 1];
-    for (size_t q = 0; q < pixels; ++q) start[q + 1] += start[q];
-    sorted.resize(held.size());
-    at.assign(start.begin(), start.end() - 1);
-    for (const Held& h : held) sorted[at[h.pixel]++] = h;
+    // By pixel, stably (each pixel's in the band's order of faces), then each pixel's by key,
+    // stably (ties in the scene's order): nearest first, the face the nearest rule keeps.
+    std::stable_sort(held.begin(), held.end(),
+                     [](const Held& a, const Held& c) { return a.pixel < c.pixel; });
     std::vector<uint32_t>& mine = bandLater[size_t(b)];
-    mine.reserve(held.size() - std::min(held.size(), pixels));
-    for (size_t q = 0; q < pixels; ++q) {
-      Held* const first = sorted.data() + start[q];
-      const uint32_t n = start[q + 1] - start[q];
-      if (n == 0) continue;
+    mine.reserve(held.size());
+    for (size_t a = 0, e = 0; a < held.size(); a = e) {
+      for (e = a + 1; e < held.size() && held[e].pixel == held[a].pixel;) ++e;
+      Held* const first = held.data() + a;
+      const uint32_t n = uint32_t(e - a);
       for (uint32_t j = 1; j < n; ++j)  // insertion sort: a pixel has a few faces at most
         for (uint32_t k = j; k > 0 && first[k].key < first[k - 1].key; --k) std::swap(first[k], first[k - 1]);
-      const size_t pixel = size_t(yb0 + int(q / size_t(span))) * size_t(W) + size_t(x0) + q % size_t(span);
+      const uint32_t q = first[0].pixel;
+      const size_t pixel =
+          size_t(yb0 + int(q / uint32_t(span))) * size_t(W) + size_t(x0) + q % uint32_t(span);
       entries[pixel] = first[0].code;
       for (uint32_t j = 1; j < n; ++j) mine.push_back(first[j].code);
       out.laterStart[pixel] = n - 1;
@@ -297,6 +326,11 @@ Raster rasterise(int W, int H, bool perspective, const std::vector<glm::dvec3>& 
   tbb::parallel_for(0, bands, [&](int b) {
     const int yb0 = b * kBand, yb1 = std::min(H, yb0 + kBand);
     uint32_t at = uint32_t(bandStart[size_t(b)]);
+    if (bandLater[size_t(b)].empty()) {  // every count 0: the band's start throughout
+      std::fill(out.laterStart.begin() + std::ptrdiff_t(size_t(yb0) * size_t(W)),
+                out.laterStart.begin() + std::ptrdiff_t(size_t(yb1) * size_t(W)), at);
+      return;
+    }
     for (size_t q = size_t(yb0) * size_t(W); q < size_t(yb1) * size_t(W); ++q) {
       const uint32_t count = out.laterStart[q];
       out.laterStart[q] = at;
