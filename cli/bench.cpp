@@ -5,14 +5,14 @@
 #include <tbb/info.h>
 
 #include <algorithm>
-#include <ctime>
 #include <cstdio>
-#include <fstream>
+#include <ctime>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
+#include "cli/huge_pages.h"
 #include "cli/scene_setup.h"
 #include "core/error.h"
 
@@ -87,15 +87,6 @@ double processCpuSeconds() {
   timespec ts{};
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
   return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
-}
-
-// The process's resident set (VmRSS), bytes; 0 where /proc is not there.
-double residentBytes() {
-  std::ifstream in("/proc/self/status");
-  std::string line;
-  while (std::getline(in, line))
-    if (line.rfind("VmRSS:", 0) == 0) return std::stod(line.substr(6)) * 1024.0;
-  return 0.0;
 }
 
 void runBench(const BenchArgs& args) {

@@ -16,6 +16,8 @@
 // page zeroed at a time) again.
 // Every block is malloc's (aligned_alloc), so free releases it whoever frees it. Not under
 // AddressSanitizer or ThreadSanitizer, which bring their own operator new.
+#include "cli/huge_pages.h"
+
 #include <malloc.h>
 #include <sys/mman.h>
 
@@ -23,11 +25,11 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
+#include <fstream>
 #include <mutex>
 #include <new>
+#include <string>
 #include <type_traits>
-
-#include "cli/huge_pages.h"
 
 #if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
 
@@ -230,3 +232,11 @@ bool photic::releaseFreedHeap() {
 }
 
 #endif
+
+double photic::residentBytes() {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("VmRSS:", 0) == 0) return std::stod(line.substr(6)) * 1024.0;
+  return 0.0;
+}

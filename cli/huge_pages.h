@@ -19,4 +19,7 @@ void tuneMalloc();
 // frames otherwise. Returns whether it trimmed.
 bool releaseFreedHeap();
 
+// The process's resident set (/proc/self/status's VmRSS), bytes; 0 where /proc is not there.
+double residentBytes();
+
 }  // namespace photic

@@ -6,11 +6,9 @@
 // freed heap memory back only when there is much of it.
 #include <gtest/gtest.h>
 #include <malloc.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cstdint>
-#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <new>
@@ -176,15 +174,6 @@ TEST(HugePages, AlignedTypesGetTheSameBlocks) {
   EXPECT_EQ(::operator new(SIZE_MAX / 2, a32, std::nothrow), nullptr);
 }
 
-// The process's resident bytes (/proc/self/statm's second field, in pages).
-size_t residentBytes() {
-  std::FILE* f = std::fopen("/proc/self/statm", "r");
-  unsigned long size = 0, resident = 0;
-  const bool read = f && std::fscanf(f, "%lu %lu", &size, &resident) == 2;
-  if (f) std::fclose(f);
-  return read ? size_t(resident) * size_t(sysconf(_SC_PAGESIZE)) : 0;
-}
-
 // n bytes in small heap blocks (4 kB each, below every mapping threshold), touched, then freed
 // in the order they came, so that they merge back into one free stretch of the heap.
 void touchAndFree(size_t n, std::vector<char*>& keep) {
@@ -207,10 +196,10 @@ TEST(HugePages, AFewMegabytesOfFreedHeapStayForTheFrames) {
   if (mallinfo2().fordblks > 8 * kMB) GTEST_SKIP() << "the heap holds other tests' freed blocks";
   std::vector<char*> keep;
   touchAndFree(4 * kMB, keep);
-  const size_t before = residentBytes();
+  const double before = photic::residentBytes();
   EXPECT_FALSE(photic::releaseFreedHeap());
   // Still resident: the next blocks need no page faults.
-  EXPECT_GE(residentBytes() + kMB, before);
+  EXPECT_GE(photic::residentBytes() + double(kMB), before);
   for (char* b : keep) std::free(b);
 }
 
@@ -219,9 +208,10 @@ TEST(HugePages, MuchFreedHeapGoesBackToTheSystem) {
   photic::tuneMalloc();
   std::vector<char*> keep;
   touchAndFree(64 * kMB, keep);
-  const size_t before = residentBytes();
+  const double before = photic::residentBytes();
   EXPECT_TRUE(photic::releaseFreedHeap());
-  EXPECT_LE(residentBytes() + 48 * kMB, before) << before << " bytes resident before the release";
+  EXPECT_LE(photic::residentBytes() + double(48 * kMB), before)
+      << before << " bytes resident before the release";
   for (char* b : keep) std::free(b);
 }
 
