@@ -320,14 +320,14 @@ void EntryRaster(benchmark::State& state, const std::string& file) {
   const std::unique_ptr<cli::PreparedScene> prepared = cli::prepareScene(scene);
   const Camera camera = cli::sceneCamera(scene, prepared->mesh);
   const RenderSettings settings = makeRenderSettings(scene, prepared->mesh.normalization);
-  size_t pixels = 0;
   for (auto _ : state) {
     const EntryScene::Coverage raster = prepared->renderer->entryRaster(camera, settings);
-    pixels = size_t(std::count_if(raster.entries.begin(), raster.entries.end(),
-                                  [](uint32_t f) { return f != kBoundary; }));
-    benchmark::DoNotOptimize(pixels);
+    benchmark::DoNotOptimize(raster.entries.data());
   }
-  state.counters["pixels"] = double(pixels);
+  // Counted once, outside the timed loop.
+  const EntryScene::Coverage raster = prepared->renderer->entryRaster(camera, settings);
+  state.counters["pixels"] = double(
+      std::count_if(raster.entries.begin(), raster.entries.end(), [](uint32_t f) { return f != kBoundary; }));
 }
 
 }  // namespace
