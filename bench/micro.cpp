@@ -10,6 +10,10 @@
 //                        per tile. Reported per test.
 //                        PHOTIC_MICRO_DUMP=FILE writes every test's result to FILE.<scene>
 //                        first, to compare two builds test by test.
+//   PelLineTest16/<scene> the same tests by PelDetector::evaluateAll, a tile's tests in one
+//                        call with a PelHint per tile: in AVX-512 lanes, 16 at a time, where
+//                        the CPU has them (as the packet walk runs them), else evaluate() one
+//                        after another. "vector" is 1 where the lanes ran.
 //   PelLocate/<scene>    point location (PelDetector::locate) one at a time, from each hit's
 //                        tet to four points 4 insphere radii away along +-x and +-y: a
 //                        stencil's walks without a hint, not interleaved.
@@ -157,6 +161,33 @@ void PelLineTest(benchmark::State& state, const std::string& name) {
   state.counters["tests"] = double(L.x.size());
   state.counters["dropped"] = double(L.dropped);
   state.counters["lines"] = double(lines) / double(state.iterations());
+  state.counters["locates/test"] = double(stats.locates) / tests;
+  state.counters["steps/locate"] = double(stats.locateSteps) / double(stats.locates);
+  state.counters["ns/test"] =
+      benchmark::Counter(tests * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
+void PelLineTest16(benchmark::State& state, const std::string& name) {
+  const LineTests& L = lineTests(name);
+  const PelDetector& pel = L.prepared->renderer->pelDetector();
+  PelStats stats;
+  std::vector<PelQuery> q;
+  for (size_t i = 0; i < L.x.size(); ++i) q.push_back(PelQuery{L.x[i], L.tet[i], L.pixelSize[i]});
+  std::vector<PelResult> out(q.size());
+  uint64_t lines = 0;
+  for (auto _ : state) {
+    for (size_t tile = 0; tile + 1 < L.tileStart.size(); ++tile) {
+      PelHint hint;
+      const size_t first = L.tileStart[tile], n = L.tileStart[tile + 1] - first;
+      pel.evaluateAll(q.data() + first, n, L.eye, L.spec, stats, &hint, out.data() + first);
+    }
+    for (const PelResult& r : out) lines += r.line;
+  }
+  const double tests = double(state.iterations()) * double(L.x.size());
+  state.SetItemsProcessed(int64_t(tests));
+  state.counters["tests"] = double(L.x.size());
+  state.counters["lines"] = double(lines) / double(state.iterations());
+  state.counters["vector"] = PelDetector::vectorTestsAvailable() ? 1.0 : 0.0;
   state.counters["locates/test"] = double(stats.locates) / tests;
   state.counters["steps/locate"] = double(stats.locateSteps) / double(stats.locates);
   state.counters["ns/test"] =
@@ -336,8 +367,11 @@ void EntryRaster(benchmark::State& state, const std::string& file) {
 int main(int argc, char** argv) {
   using namespace photic;
   tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
-  for (const char* scene : {"torso_pel", "oxygen_post"}) {
+  for (const char* scene : {"torso_pel", "oxygen_post", "bluntfin"}) {
     benchmark::RegisterBenchmark((std::string("PelLineTest/") + scene).c_str(), PelLineTest,
+                                 std::string(scene))
+        ->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark((std::string("PelLineTest16/") + scene).c_str(), PelLineTest16,
                                  std::string(scene))
         ->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark((std::string("PelLocate/") + scene).c_str(), PelLocate, std::string(scene))
