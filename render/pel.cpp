@@ -621,15 +621,20 @@ void walkGroups(const Rec& r, const V3* p, const vi* start, const vm* active, Lo
     storei(off[g], _mm512_slli_epi32(q[0], 2));
     vf v0[4];
     loadRows(r.vertices, off[g], v0);
-    // B's 9 floats (column-major): 0-3, 4-7 and 5-8.
+    // B's 9 floats (column-major): 0-7 by one 32-byte row per lane, 5-8 by a 16-byte one
+    // (for float 8), both from one set of offsets.
     const vi b9 = _mm512_mullo_epi32(tt, ci(9));
     vf B03[4], B47[4], B58[4];
     storei(off[g], b9);
-    loadRows(r.barycentric, off[g], B03);
-    storei(off[g], _mm512_add_epi32(b9, ci(4)));
-    loadRows(r.barycentric, off[g], B47);
-    storei(off[g], _mm512_add_epi32(b9, ci(5)));
-    loadRows(r.barycentric, off[g], B58);
+    {
+      vi lo[4], hi[4];
+      loadRecords(reinterpret_cast<const int32_t*>(r.barycentric), off[g], lo, hi);
+      for (int k = 0; k < 4; ++k) {
+        B03[k] = _mm512_castsi512_ps(lo[k]);
+        B47[k] = _mm512_castsi512_ps(hi[k]);
+      }
+    }
+    loadRows(r.barycentric + 5, off[g], B58);
     const vf dx = sub(p[g].x, v0[0]), dy = sub(p[g].y, v0[1]), dz = sub(p[g].z, v0[2]);
     const vf lx = add(add(mul(B03[0], dx), mul(B03[3], dy)), mul(B47[2], dz));
     const vf ly = add(add(mul(B03[1], dx), mul(B47[0], dy)), mul(B47[3], dz));
