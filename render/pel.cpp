@@ -328,9 +328,9 @@ void PelDetector::placeStencil(const Sample& c, const PelSpec& spec, Stencil& st
   for (int k = 0; k < 4; ++k) {
     st.p[k] = c.p + st.delta * dirs[k];
     st.start[k] = near && near->inside[k] ? near->tet[k] : c.tet;
-    if (slot >= 0 && hint->tet[slot][k] != kBoundary) {
-      const glm::vec3 gap = hint->p[slot][k] - st.p[k];
-      if (glm::dot(gap, gap) < hintRadius2) st.start[k] = hint->tet[slot][k];
+    if (slot >= 0 && hint->tet[k][slot] != kBoundary) {
+      const glm::vec3 gap = hint->point(slot, k) - st.p[k];
+      if (glm::dot(gap, gap) < hintRadius2) st.start[k] = hint->tet[k][slot];
     }
   }
 }
@@ -347,8 +347,10 @@ void PelDetector::buildStencil(const Sample& c, Stencil& st, const PelSpec& spec
     hint->cy[i] = c.p.y;
     hint->cz[i] = c.p.z;
     for (int k = 0; k < 4; ++k) {
-      hint->p[i][k] = st.p[k];
-      hint->tet[i][k] = st.tet[k];
+      hint->px[k][i] = st.p[k].x;
+      hint->py[k][i] = st.p[k].y;
+      hint->pz[k][i] = st.p[k].z;
+      hint->tet[k][i] = st.tet[k];
     }
   }
 }
@@ -821,19 +823,14 @@ uint32_t PelDetector::evaluate16(const PelQuery* q, int n, const glm::vec3& eye,
     }
     const vm hasSlot = _mm512_cmpge_epi32_mask(slot, ci(0));
     static_assert(PelHint::kSlots == 16, "the hint's slots are permuted as one register");
+    // The used slots' points and tets (slots from used on read as 0 and kBoundary).
+    const vm usedSlots = vm((1u << hint->used) - 1u);
     for (int k = 0; k < 4; ++k) {
-      alignas(64) float hx[16] = {}, hy[16] = {}, hz[16] = {};
-      alignas(64) int32_t ht[16];
-      for (int i = 0; i < 16; ++i) {
-        const bool used = i < hint->used;
-        hx[i] = used ? hint->p[i][k].x : 0.0f;
-        hy[i] = used ? hint->p[i][k].y : 0.0f;
-        hz[i] = used ? hint->p[i][k].z : 0.0f;
-        ht[i] = used ? int32_t(hint->tet[i][k]) : -1;
-      }
-      const vi tet = _mm512_permutexvar_epi32(slot, ldi(ht));
-      const V3 gap = sub(V3{_mm512_permutexvar_ps(slot, ld(hx)), _mm512_permutexvar_ps(slot, ld(hy)),
-                            _mm512_permutexvar_ps(slot, ld(hz))},
+      const vi slotTets = _mm512_mask_load_epi32(ci(-1), usedSlots, hint->tet[k]);
+      const vi tet = _mm512_permutexvar_epi32(slot, slotTets);
+      const V3 gap = sub(V3{_mm512_permutexvar_ps(slot, _mm512_maskz_load_ps(usedSlots, hint->px[k])),
+                            _mm512_permutexvar_ps(slot, _mm512_maskz_load_ps(usedSlots, hint->py[k])),
+                            _mm512_permutexvar_ps(slot, _mm512_maskz_load_ps(usedSlots, hint->pz[k]))},
                          p[k]);
       const vm take = vm(hasSlot & ~ieq(tet, ci(-1)) & lt(dot(gap, gap), mul(delta, delta)));
       start[k] = blendi(take, start[k], tet);
@@ -968,28 +965,35 @@ uint32_t PelDetector::evaluate16(const PelQuery* q, int n, const glm::vec3& eye,
     }
   }
 
-  // The hint: the stencils of the lanes whose centre was found, in lane order.
+  // The hint: the stencils of the lanes whose centre was found, in lane order, into the slots
+  // from next on (round the ring), as one after another would: those lanes compressed to the
+  // front, then rotated to start at slot next, and stored in their slots.
   if (hint) {
-    alignas(64) float px[4][16], py[4][16], pz[4][16];
-    alignas(64) int32_t pt[4][16];
-    for (int k = 0; k < 4; ++k) {
-      _mm512_store_ps(px[k], p[k].x);
-      _mm512_store_ps(py[k], p[k].y);
-      _mm512_store_ps(pz[k], p[k].z);
-      storei(pt[k], sample[k].tet);
-    }
-    for (int i = 0; i < n; ++i) {
-      if (!(centre.inside & (1u << i)) || (odd & (1u << i))) continue;
-      const int s = hint->next;
-      hint->next = (s + 1) % PelHint::kSlots;
-      hint->used = std::max(hint->used, s + 1);
-      hint->cx[s] = qx[i];
-      hint->cy[s] = qy[i];
-      hint->cz[s] = qz[i];
+    const vm given = vm(centre.inside & ~odd & lanes);
+    const int count = pel16::count(given), from = hint->next;
+    if (count > 0) {
+      static_assert(PelHint::kSlots == 16, "the hint's slots are one register");
+      // Slot s takes the compressed lane (s - from) mod 16; the slots written: from, from + 1, ...
+      const vi slotIndex = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+      const vi lane = _mm512_and_si512(_mm512_sub_epi32(slotIndex, ci(from)), ci(15));
+      const unsigned run = (1u << count) - 1u;
+      const vm slots = vm(((run << from) | (run >> (16 - from))) & 0xFFFFu);
+      const auto put = [&](float* to, vf v) {
+        _mm512_mask_store_ps(to, slots, _mm512_permutexvar_ps(lane, _mm512_maskz_compress_ps(given, v)));
+      };
+      put(hint->cx, x.x);
+      put(hint->cy, x.y);
+      put(hint->cz, x.z);
       for (int k = 0; k < 4; ++k) {
-        hint->p[s][k] = glm::vec3(px[k][i], py[k][i], pz[k][i]);
-        hint->tet[s][k] = uint32_t(pt[k][i]);
+        put(hint->px[k], p[k].x);
+        put(hint->py[k], p[k].y);
+        put(hint->pz[k], p[k].z);
+        _mm512_mask_store_epi32(
+            hint->tet[k], slots,
+            _mm512_permutexvar_epi32(lane, _mm512_maskz_compress_epi32(given, sample[k].tet)));
       }
+      hint->used = from + count > PelHint::kSlots ? PelHint::kSlots : std::max(hint->used, from + count);
+      hint->next = (from + count) % PelHint::kSlots;
     }
   }
   return unsigned(odd & lanes);

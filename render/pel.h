@@ -82,9 +82,13 @@ struct PelHint {
   // hits tested just before (two rows of an 8x8 tile's pixels, where each ray has one).
   static constexpr int kSlots = 16;
   int used = 0, next = 0;
-  float cx[kSlots] = {}, cy[kSlots] = {}, cz[kSlots] = {};  // the centres, coordinate by coordinate
-  glm::vec3 p[kSlots][4];
-  uint32_t tet[kSlots][4];
+  // Slot by slot, each coordinate in an array of its own (the vector test reads each as one
+  // register): the centres, and each stencil sample k's point and tet (kBoundary where it lies
+  // outside). The points and tets of the slots from used on are unset, and not read.
+  alignas(64) float cx[kSlots] = {}, cy[kSlots] = {}, cz[kSlots] = {};
+  alignas(64) float px[4][kSlots], py[4][kSlots], pz[4][kSlots];
+  alignas(64) uint32_t tet[4][kSlots];
+  glm::vec3 point(int slot, int k) const { return glm::vec3(px[k][slot], py[k][slot], pz[k][slot]); }
 };
 
 // One line test for PelDetector::evaluateAll: the hit x in tet, d_p at x.
