@@ -728,12 +728,14 @@ inline vf illumination(const V3& p, const V3& g, const V3& light, vm m) {
   return _mm512_maskz_mov_ps(vm(m & gt(gl, zero) & gt(ll, zero)), value);
 }
 
-// pairDerivative(): central where both are inside, one-sided where one is, else 0.
+// pairDerivative(): central where both are inside, one-sided where one is, else 0. Each
+// lane's quotient is picked before the one division (the same operands, so the same value).
 inline vf pairDerivative(vf Ip, vf Im, vm inP, vm inM, vf I0, vf delta) {
-  vf d = _mm512_setzero_ps();
-  d = blend(vm(inM & ~inP), d, div(sub(I0, Im), delta));
-  d = blend(vm(inP & ~inM), d, div(sub(Ip, I0), delta));
-  return blend(vm(inP & inM), d, div(sub(Ip, Im), mul(c(2.0f), delta)));
+  const vm both = vm(inP & inM);
+  vf num = blend(inP, sub(I0, Im), sub(Ip, I0));
+  num = blend(both, num, sub(Ip, Im));
+  const vf den = blend(both, delta, mul(c(2.0f), delta));
+  return _mm512_maskz_div_ps(vm(inP | inM), num, den);
 }
 
 // placeStencil's basis: n = grad / |grad| (0, 0, 1 where that is 0); u from nearU projected
@@ -787,23 +789,23 @@ uint32_t PelDetector::evaluate16(const PelQuery* q, int n, const glm::vec3& eye,
   const Rec r{reinterpret_cast<const int32_t*>(cells_), &mesh_.barycentric.data()[0][0][0],
               reinterpret_cast<const float*>(vertices_), mesh_.insphere.data(),
               reinterpret_cast<const float*>(vertexData_.data())};
-  alignas(64) float qx[16], qy[16], qz[16], qp[16];
-  alignas(64) int32_t qt[16];
-  for (int i = 0; i < 16; ++i) {
-    const PelQuery& e = q[i < n ? i : 0];
-    qx[i] = e.x.x;
-    qy[i] = e.x.y;
-    qz[i] = e.x.z;
-    qp[i] = e.pixelSize;
-    qt[i] = int32_t(e.tet);
-  }
+  // The queries by rows (PelQuery: x, tet, pixel size; 5 words), lanes from n on repeating the
+  // first: words 0-3 (x, tet) and 1-4 (for the pixel size).
+  static_assert(sizeof(PelQuery) == 5 * sizeof(float), "a query is 5 words");
+  alignas(64) int32_t off[16];
+  for (int i = 0; i < 16; ++i) off[i] = i < n ? 5 * i : 0;
+  const float* const words = reinterpret_cast<const float*>(q);
+  vf row[4], rowPlus[4];
+  loadRows(words, off, row);
+  loadRows(words + 1, off, rowPlus);
   const vm lanes = vm((1u << n) - 1u);
-  const V3 x{ld(qx), ld(qy), ld(qz)}, light{c(eye.x), c(eye.y), c(eye.z)};
-  const vf pixelSize = ld(qp);
+  const V3 x{row[0], row[1], row[2]}, light{c(eye.x), c(eye.y), c(eye.z)};
+  const vi queryTets = _mm512_castps_si512(row[3]);
+  const vf pixelSize = rowPlus[3];
   vm odd = 0;
 
   // The centre and its stencil (buildStencil), the hint's nearest stencil giving the starts.
-  const Located centre = walk(r, x, ldi(qt), lanes, odd, stats);
+  const Located centre = walk(r, x, queryTets, lanes, odd, stats);
   vm alive = vm(centre.inside & ~odd);
   const Placed st = pel16::placeStencil(r, spec, centre, x, nullptr, alive, odd);
   const V3& u = st.u;
