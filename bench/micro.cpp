@@ -127,6 +127,19 @@ const LineTests& lineTests(const std::string& name) {
   return L;
 }
 
+// The line-test benchmarks' counters: tests per pass, line pixels per pass, locations per
+// test and cells per location, and the time per test.
+void reportLineTests(benchmark::State& state, const LineTests& L, const PelStats& stats, double lines) {
+  const double tests = double(state.iterations()) * double(L.x.size());
+  state.SetItemsProcessed(int64_t(tests));
+  state.counters["tests"] = double(L.x.size());
+  state.counters["lines"] = lines;
+  state.counters["locates/test"] = double(stats.locates) / tests;
+  state.counters["steps/locate"] = double(stats.locateSteps) / double(stats.locates);
+  state.counters["ns/test"] =
+      benchmark::Counter(tests * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
 void PelLineTest(benchmark::State& state, const std::string& name) {
   const LineTests& L = lineTests(name);
   const PelDetector& pel = L.prepared->renderer->pelDetector();
@@ -156,15 +169,8 @@ void PelLineTest(benchmark::State& state, const std::string& name) {
       }
     }
   }
-  const double tests = double(state.iterations()) * double(L.x.size());
-  state.SetItemsProcessed(int64_t(tests));
-  state.counters["tests"] = double(L.x.size());
+  reportLineTests(state, L, stats, double(lines) / double(state.iterations()));
   state.counters["dropped"] = double(L.dropped);
-  state.counters["lines"] = double(lines) / double(state.iterations());
-  state.counters["locates/test"] = double(stats.locates) / tests;
-  state.counters["steps/locate"] = double(stats.locateSteps) / double(stats.locates);
-  state.counters["ns/test"] =
-      benchmark::Counter(tests * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
 void PelLineTest16(benchmark::State& state, const std::string& name) {
@@ -174,24 +180,17 @@ void PelLineTest16(benchmark::State& state, const std::string& name) {
   std::vector<PelQuery> q;
   for (size_t i = 0; i < L.x.size(); ++i) q.push_back(PelQuery{L.x[i], L.tet[i], L.pixelSize[i]});
   std::vector<PelResult> out(q.size());
-  uint64_t lines = 0;
   for (auto _ : state) {
     for (size_t tile = 0; tile + 1 < L.tileStart.size(); ++tile) {
       PelHint hint;
       const size_t first = L.tileStart[tile], n = L.tileStart[tile + 1] - first;
       pel.evaluateAll(q.data() + first, n, L.eye, L.spec, stats, &hint, out.data() + first);
     }
-    for (const PelResult& r : out) lines += r.line;
   }
-  const double tests = double(state.iterations()) * double(L.x.size());
-  state.SetItemsProcessed(int64_t(tests));
-  state.counters["tests"] = double(L.x.size());
-  state.counters["lines"] = double(lines) / double(state.iterations());
+  // Every pass gives the same results: their lines counted once, outside the timed loop.
+  const auto lines = std::count_if(out.begin(), out.end(), [](const PelResult& r) { return r.line; });
+  reportLineTests(state, L, stats, double(lines));
   state.counters["vector"] = PelDetector::vectorTestsAvailable() ? 1.0 : 0.0;
-  state.counters["locates/test"] = double(stats.locates) / tests;
-  state.counters["steps/locate"] = double(stats.locateSteps) / double(stats.locates);
-  state.counters["ns/test"] =
-      benchmark::Counter(tests * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
 void PelLocate(benchmark::State& state, const std::string& name) {
