@@ -590,9 +590,11 @@ struct Located {
 // passes through those) and stop.
 // kGroups independent groups of such walks at once (group g: the points p[g] from start[g]
 // for the lanes active[g]), a step of each per round, so that one group's chain of loads
-// overlaps the others': the same steps and results as kGroups calls of one group.
+// overlaps the others': the same steps and results as kGroups calls of one group. Out of
+// line: inlined into evaluate16, the four-group walks made the tests 1.5 % slower.
 template <int kGroups>
-void walkGroups(const Rec& r, const V3* p, const vi* start, const vm* active, Located* out, vm& odd, PelStats& stats) {
+__attribute__((noinline)) void walkGroups(const Rec& r, const V3* p, const vi* start, const vm* active,
+                                          Located* out, vm& odd, PelStats& stats) {
   const vf zero = _mm512_setzero_ps();
   alignas(64) int32_t off[kGroups][16];
   vi t[kGroups], foundTet[kGroups], foundIds[kGroups][4];
@@ -1022,27 +1024,48 @@ uint32_t PelDetector::filter16(const FilterCase* fc, int n, const glm::vec3& eye
   vm odd = 0;
   vf vmax = c(-INFINITY);
   // sideMax(d, no early stop, no near stencil): both sides, each with its own tangent basis.
+  // Their walks at once (the two side points, then their stencils' eight samples), since a
+  // side's walks do not depend on the other side's: one side after the other would leave out
+  // of the second the lanes that met a zero-volume tet in the first, but those are odd either
+  // way (evaluate() takes them; the counters count their walks).
+  V3 sidePoint[2];
+  const vi sideStart[2] = {ldi(ct), ldi(ct)};
+  const vm sideLanes[2] = {lanes, lanes};
+  Located at[2];
   for (int side = 0; side < 2; ++side) {
     const vf sign = side == 0 ? firstSign : neg(firstSign);
-    const V3 sp = add(x, scale(mul(sign, d), w));
-    const Located at = walk(r, sp, ldi(ct), vm(lanes & ~odd), odd, stats);
-    vm go = vm(lanes & at.inside & ~odd);
-    const Placed sst = pel16::placeStencil(r, spec, at, sp, nullptr, go, odd);
-    const V3& su = sst.u;
-    const V3& sv = sst.v;
-    const V3* const spk = sst.p;
-    const vf sdelta = sst.delta;
-    const vi starts[4] = {at.tet, at.tet, at.tet, at.tet};
-    const vm groups[4] = {go, go, go, go};
-    Located s[4];
-    walkGroups<4>(r, spk, starts, groups, s, odd, stats);
-    go = vm(go & ~odd);
-    const vf I0s = pel16::illumination(sp, at.grad, light, lanes);
+    sidePoint[side] = add(x, scale(mul(sign, d), w));
+  }
+  walkGroups<2>(r, sidePoint, sideStart, sideLanes, at, odd, stats);
+  Placed sst[2];
+  vm go[2];
+  V3 samplePoint[8];
+  vi sampleStart[8];
+  vm sampleLanes[8];
+  for (int side = 0; side < 2; ++side) {
+    go[side] = vm(lanes & at[side].inside & ~odd);
+    sst[side] = pel16::placeStencil(r, spec, at[side], sidePoint[side], nullptr, go[side], odd);
+    for (int k = 0; k < 4; ++k) {
+      samplePoint[4 * side + k] = sst[side].p[k];
+      sampleStart[4 * side + k] = at[side].tet;
+      sampleLanes[4 * side + k] = go[side];
+    }
+  }
+  Located found[8];
+  walkGroups<8>(r, samplePoint, sampleStart, sampleLanes, found, odd, stats);
+  for (int side = 0; side < 2; ++side) {
+    const vm ok = vm(go[side] & ~odd);
+    const V3& su = sst[side].u;
+    const V3& sv = sst[side].v;
+    const V3* const spk = sst[side].p;
+    const vf sdelta = sst[side].delta;
+    const Located* const s = found + 4 * side;
+    const vf I0s = pel16::illumination(sidePoint[side], at[side].grad, light, lanes);
     vf I[4];
     for (int k = 0; k < 4; ++k) I[k] = pel16::illumination(spk[k], s[k].grad, light, s[k].inside);
     const vf du = pel16::pairDerivative(I[0], I[1], s[0].inside, s[1].inside, I0s, sdelta);
     const vf dv = pel16::pairDerivative(I[2], I[3], s[2].inside, s[3].inside, I0s, sdelta);
-    const vm sideOk = vm(go & gt(sdelta, zero) & (s[0].inside | s[1].inside | s[2].inside | s[3].inside));
+    const vm sideOk = vm(ok & gt(sdelta, zero) & (s[0].inside | s[1].inside | s[2].inside | s[3].inside));
     vmax = blend(sideOk, vmax, smax(vmax, length(combine(du, su, dv, sv))));
   }
   const unsigned over = unsigned(gt(vmax, v1));
