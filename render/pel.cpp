@@ -497,9 +497,20 @@ void PelDetector::evaluateAll(const PelQuery* q, size_t n, const glm::vec3& eye,
     // The tests that pass wait for their stencil filter, which then runs 16 at a time too
     // (they are about 5 % of the tests: too few per batch of 16 to fill lanes).
     std::vector<FilterCase> filter;
+    // The side points located together where the batch before sent at least this many lanes
+    // to the second side (evaluate16's pairSides; the same results and counters either way).
+    // The batches of a tile lie side by side, so one's share predicts the next one's. Paired
+    // always, the tests were 3 % faster on Blunt Fin (39 % of its tests reach the second
+    // side) and 2-3 % slower on Oxygen Post (10 %); paired so, all three are 1.3-2 % faster.
+    constexpr int kPairSecondSides = 5;
+    int secondSides = 0;
     while (n - i >= kFewest) {
       const int m = int(std::min<size_t>(16, n - i));
-      for (uint32_t rest = evaluate16(q + i, m, eye, spec, stats, hint, out + i, i, filter); rest; rest &= rest - 1) {
+      const bool pair = secondSides >= kPairSecondSides;
+      secondSides = 0;
+      for (uint32_t rest =
+               evaluate16(q + i, m, eye, spec, stats, hint, out + i, i, filter, pair, secondSides);
+           rest; rest &= rest - 1) {
         const size_t k = i + size_t(__builtin_ctz(rest));
         out[k] = evaluate(q[k].x, q[k].tet, eye, q[k].pixelSize, spec, stats, nullptr);
       }
@@ -590,11 +601,17 @@ struct Located {
 // passes through those) and stop.
 // kGroups independent groups of such walks at once (group g: the points p[g] from start[g]
 // for the lanes active[g]), a step of each per round, so that one group's chain of loads
-// overlaps the others': the same steps and results as kGroups calls of one group. Out of
-// line: inlined into evaluate16, the four-group walks made the tests 1.5 % slower.
-template <int kGroups>
+// overlaps the others': the same steps and results as kGroups calls of one group.
+// With kByLane, for walks that not every lane will use: the counters and odd lanes are not
+// taken, but left per group and lane in byLane, for tally() to take for the lanes that do.
+// Kept out of line: inlined into evaluate16, the stencils' walks made the tests 1.5 % slower.
+struct ByLane {
+  vi steps;  // the cells each lane visited
+  vm odd;    // the lanes that met a zero-volume tet
+};
+template <int kGroups, bool kByLane = false>
 __attribute__((noinline)) void walkGroups(const Rec& r, const V3* p, const vi* start, const vm* active,
-                                          Located* out, vm& odd, PelStats& stats) {
+                                          Located* out, vm& odd, PelStats& stats, ByLane* byLane = nullptr) {
   const vf zero = _mm512_setzero_ps();
   alignas(64) int32_t off[kGroups][16];
   vi t[kGroups], foundTet[kGroups], foundIds[kGroups][4];
@@ -603,6 +620,7 @@ __attribute__((noinline)) void walkGroups(const Rec& r, const V3* p, const vi* s
   uint64_t steps = 0;
   unsigned any = 0;
   for (int g = 0; g < kGroups; ++g) {
+    if constexpr (kByLane) byLane[g] = ByLane{ci(0), 0};
     out[g] = Located{ci(-1), {zero, zero, zero}, zero, 0};
     t[g] = start[g];
     foundTet[g] = ci(-1);
@@ -617,7 +635,10 @@ __attribute__((noinline)) void walkGroups(const Rec& r, const V3* p, const vi* s
   if (!any) return;
   // One step of group g's walks.
   const auto step = [&](int g, int it) __attribute__((always_inline)) {
-    steps += uint64_t(count(act[g]));
+    if constexpr (kByLane)
+      byLane[g].steps = _mm512_mask_add_epi32(byLane[g].steps, act[g], byLane[g].steps, ci(1));
+    else
+      steps += uint64_t(count(act[g]));
     const vi tt = _mm512_maskz_mov_epi32(act[g], t[g]);  // lanes not walking read tet 0
     storei(off[g], _mm512_slli_epi32(tt, 3));
     vi q[4], nb[4];
@@ -647,7 +668,10 @@ __attribute__((noinline)) void walkGroups(const Rec& r, const V3* p, const vi* s
     for (unsigned m = act[g] & eq(lx, zero) & eq(ly, zero) & eq(lz, zero); m; m &= m - 1) {
       const int i = __builtin_ctz(m);
       if (!(r.insphere[off[g][i] / 9] > 0.0f)) {
-        odd = vm(odd | (1u << i));
+        if constexpr (kByLane)
+          byLane[g].odd = vm(byLane[g].odd | (1u << i));
+        else
+          odd = vm(odd | (1u << i));
         act[g] = vm(act[g] & ~(1u << i));
       }
     }
@@ -686,10 +710,11 @@ __attribute__((noinline)) void walkGroups(const Rec& r, const V3* p, const vi* s
       any |= act[g];
     }
   }
-  stats.locateSteps += steps;
   for (int g = 0; g < kGroups; ++g) {
-    stats.locates += uint64_t(count(active[g]));
-    stats.outside += uint64_t(count(vm(active[g] & ~found[g] & ~odd)));
+    if constexpr (!kByLane) {
+      stats.locates += uint64_t(count(active[g]));
+      stats.outside += uint64_t(count(vm(active[g] & ~found[g] & ~odd)));
+    }
     if (!found[g]) continue;
     // (gradient, radius) blended with the coordinates clamped at 0, as step() has it.
     vf b[4] = {zero, zero, zero, zero};
@@ -705,6 +730,17 @@ __attribute__((noinline)) void walkGroups(const Rec& r, const V3* p, const vi* s
     out[g].radius = b[3];
     out[g].inside = found[g];
   }
+  stats.locateSteps += steps;
+}
+
+// What a walk of walkGroups<1> from the same start would have counted and marked odd, for the
+// lanes `used` of a kByLane walk (byLane: its group's).
+inline void tally(const Located& at, const ByLane& byLane, vm used, vm& odd, PelStats& stats) {
+  const vm newOdd = vm(byLane.odd & used);
+  stats.locates += uint64_t(count(used));
+  stats.locateSteps += uint64_t(_mm512_reduce_add_epi32(_mm512_maskz_mov_epi32(used, byLane.steps)));
+  stats.outside += uint64_t(count(vm(used & ~at.inside & ~newOdd)));
+  odd = vm(odd | newOdd);
 }
 
 // One group of walks (walkGroups).
@@ -785,7 +821,7 @@ inline Placed placeStencil(const Rec& r, const PelSpec& spec, const Located& at,
 
 uint32_t PelDetector::evaluate16(const PelQuery* q, int n, const glm::vec3& eye, const PelSpec& spec,
                                  PelStats& stats, PelHint* hint, PelResult* out, size_t base,
-                                 std::vector<FilterCase>& filter) const {
+                                 std::vector<FilterCase>& filter, bool pairSides, int& secondSides) const {
   using namespace pel16;
   const vf zero = _mm512_setzero_ps();
   const Rec r{reinterpret_cast<const int32_t*>(cells_), &mesh_.barycentric.data()[0][0][0],
@@ -868,14 +904,33 @@ uint32_t PelDetector::evaluate16(const PelQuery* q, int n, const glm::vec3& eye,
   vf vmax = blend(weak, c(-INFINITY), zero);
 
   // sideMax(gamma, stopEarly, the centre's stencil): the sides in turn; a lane stops once a
-  // side rules its hit out.
+  // side rules its hit out. With pairSides the two side points are located at once, for every
+  // lane that may need them, though the second is needed only where the first side does not
+  // rule the hit out: a lane's walk does not depend on the others', and a second group
+  // alongside hides the first's chain of loads, but more lanes walking make more steps per
+  // group. Each side then counts the walks it uses (tally).
+  V3 sidePoints[2];
+  for (int side = 0; side < 2; ++side)
+    sidePoints[side] = add(x, scale(mul(side == 0 ? firstSign : neg(firstSign), gamma), w));
+  Located sideAt[2];
+  ByLane sideBy[2];
+  if (pairSides) {
+    const vm may = vm(alive & ~weak & ~odd);
+    const vm mayLanes[2] = {may, may};
+    const vi starts[2] = {centre.tet, centre.tet};
+    walkGroups<2, true>(r, sidePoints, starts, mayLanes, sideAt, odd, stats, sideBy);
+  }
   vm stopped = 0;
   for (int side = 0; side < 2; ++side) {
     vm go = vm(alive & ~weak & ~stopped & ~odd);
     if (!go) break;
-    const vf sign = side == 0 ? firstSign : neg(firstSign);
-    const V3 sp = add(x, scale(mul(sign, gamma), w));
-    const Located at = walk(r, sp, centre.tet, go, odd, stats);
+    if (side == 1) secondSides = count(go);
+    const V3& sp = sidePoints[side];
+    if (pairSides)
+      tally(sideAt[side], sideBy[side], go, odd, stats);
+    else
+      sideAt[side] = walk(r, sp, centre.tet, go, odd, stats);
+    const Located& at = sideAt[side];
     go = vm(go & at.inside & ~odd);
     const Placed sst = pel16::placeStencil(r, spec, at, sp, &u, go, odd);
     const V3& su = sst.u;
@@ -1076,7 +1131,7 @@ uint32_t PelDetector::filter16(const FilterCase* fc, int n, const glm::vec3& eye
 #pragma GCC pop_options
 #else
 uint32_t PelDetector::evaluate16(const PelQuery*, int, const glm::vec3&, const PelSpec&, PelStats&, PelHint*,
-                                 PelResult*, size_t, std::vector<FilterCase>&) const {
+                                 PelResult*, size_t, std::vector<FilterCase>&, bool, int&) const {
   throw Error("the line test's vector lanes are not built for this platform");
 }
 uint32_t PelDetector::filter16(const FilterCase*, int, const glm::vec3&, const PelSpec&, PelStats&, bool*) const {

@@ -188,8 +188,11 @@ class PelDetector {
   // not returned; the returned lanes (a degenerate tet met, or a zero spacing) are left for
   // evaluate(). The hint is read before and updated after, in lane order. The tests that pass
   // and need the stencil filter get line = true and join filter (base: queries' index of 0).
-  uint32_t evaluate16(const PelQuery* queries, int n, const glm::vec3& eye, const PelSpec& spec, PelStats& stats,
-                      PelHint* hint, PelResult* out, size_t base, std::vector<FilterCase>& filter) const;
+  // pairSides: both side points located at once (for lanes that may not need the second);
+  // secondSides: the lanes that went on to the second side.
+  uint32_t evaluate16(const PelQuery* queries, int n, const glm::vec3& eye, const PelSpec& spec,
+                      PelStats& stats, PelHint* hint, PelResult* out, size_t base,
+                      std::vector<FilterCase>& filter, bool pairSides, int& secondSides) const;
   // The stencil filter of up to 16 cases in vector lanes: rejected[i] where a side's |grad I|
   // exceeds v1. The returned lanes (a degenerate tet met) are left for sideMax().
   uint32_t filter16(const FilterCase* cases, int n, const glm::vec3& eye, const PelSpec& spec, PelStats& stats,

@@ -447,6 +447,9 @@ TEST(Pel, VectorLanesGiveTheScalarTestsResults) {
     }
     EXPECT_EQ(one.evaluations, all.evaluations) << si;
     EXPECT_EQ(one.lines, all.lines) << si;
+    EXPECT_EQ(one.locates, all.locates) << si;
+    EXPECT_EQ(one.locateSteps, all.locateSteps) << si;
+    EXPECT_EQ(one.outside, all.outside) << si;
     EXPECT_GT(valid, q.size() / 2) << si;
     EXPECT_LT(valid, q.size()) << si;  // the points outside
     if (si == 1 || si == 2) {
