@@ -504,12 +504,15 @@ void PelDetector::evaluateAll(const PelQuery* q, size_t n, const glm::vec3& eye,
     // side) and 2-3 % slower on Oxygen Post (10 %); paired so, all three are 1.3-2 % faster.
     constexpr int kPairSecondSides = 5;
     int secondSides = 0;
+    Centres centres;
     while (n - i >= kFewest) {
       const int m = int(std::min<size_t>(16, n - i));
       const bool pair = secondSides >= kPairSecondSides;
       secondSides = 0;
-      for (uint32_t rest =
-               evaluate16(q + i, m, eye, spec, stats, hint, out + i, i, filter, pair, secondSides);
+      const size_t after = n - i - size_t(m);
+      const int nextCount = after >= kFewest ? int(std::min<size_t>(16, after)) : 0;
+      for (uint32_t rest = evaluate16(q + i, m, eye, spec, stats, hint, out + i, i, filter, pair, secondSides,
+                                      centres, q + i + size_t(m), nextCount);
            rest; rest &= rest - 1) {
         const size_t k = i + size_t(__builtin_ctz(rest));
         out[k] = evaluate(q[k].x, q[k].tet, eye, q[k].pixelSize, spec, stats, nullptr);
@@ -821,7 +824,8 @@ inline Placed placeStencil(const Rec& r, const PelSpec& spec, const Located& at,
 
 uint32_t PelDetector::evaluate16(const PelQuery* q, int n, const glm::vec3& eye, const PelSpec& spec,
                                  PelStats& stats, PelHint* hint, PelResult* out, size_t base,
-                                 std::vector<FilterCase>& filter, bool pairSides, int& secondSides) const {
+                                 std::vector<FilterCase>& filter, bool pairSides, int& secondSides,
+                                 Centres& centres, const PelQuery* next, int nextCount) const {
   using namespace pel16;
   const vf zero = _mm512_setzero_ps();
   const Rec r{reinterpret_cast<const int32_t*>(cells_), &mesh_.barycentric.data()[0][0][0],
@@ -830,20 +834,56 @@ uint32_t PelDetector::evaluate16(const PelQuery* q, int n, const glm::vec3& eye,
   // The queries by rows (PelQuery: x, tet, pixel size; 5 words), lanes from n on repeating the
   // first: words 0-3 (x, tet) and 1-4 (for the pixel size).
   static_assert(sizeof(PelQuery) == 5 * sizeof(float), "a query is 5 words");
-  alignas(64) int32_t off[16];
-  for (int i = 0; i < 16; ++i) off[i] = i < n ? 5 * i : 0;
-  const float* const words = reinterpret_cast<const float*>(q);
-  vf row[4], rowPlus[4];
-  loadRows(words, off, row);
-  loadRows(words + 1, off, rowPlus);
+  const auto queries = [](const PelQuery* from, int count, V3& at, vi& tets, vf* size) {
+    alignas(64) int32_t off[16];
+    for (int i = 0; i < 16; ++i) off[i] = i < count ? 5 * i : 0;
+    const float* const words = reinterpret_cast<const float*>(from);
+    vf row[4];
+    loadRows(words, off, row);
+    at = V3{row[0], row[1], row[2]};
+    tets = _mm512_castps_si512(row[3]);
+    if (size) {
+      loadRows(words + 1, off, row);
+      *size = row[3];
+    }
+  };
+  V3 x;
+  vi queryTets;
+  vf pixelSize;
+  queries(q, n, x, queryTets, &pixelSize);
   const vm lanes = vm((1u << n) - 1u);
-  const V3 x{row[0], row[1], row[2]}, light{c(eye.x), c(eye.y), c(eye.z)};
-  const vi queryTets = _mm512_castps_si512(row[3]);
-  const vf pixelSize = rowPlus[3];
+  const V3 light{c(eye.x), c(eye.y), c(eye.z)};
   vm odd = 0;
 
-  // The centre and its stencil (buildStencil), the hint's nearest stencil giving the starts.
-  const Located centre = walk(r, x, queryTets, lanes, odd, stats);
+  // The centre (located by the batch before, or now) and its stencil (buildStencil), the
+  // hint's nearest stencil giving the starts.
+  Located centre;
+  if (centres.given) {
+    centre = Located{ldi(centres.tet),
+                     {ld(centres.grad[0]), ld(centres.grad[1]), ld(centres.grad[2])},
+                     ld(centres.radius),
+                     vm(centres.inside)};
+    tally(centre, ByLane{ldi(centres.steps), vm(centres.odd)}, lanes, odd, stats);
+  } else {
+    centre = walk(r, x, queryTets, lanes, odd, stats);
+  }
+  centres.given = false;
+  // The next batch's centres, located beside this batch's first side point.
+  V3 nextX;
+  vi nextTets = ci(0);
+  if (nextCount > 0) queries(next, nextCount, nextX, nextTets, nullptr);
+  const vm nextLanes = vm((1u << nextCount) - 1u);
+  const auto keepNext = [&](const Located& l, const ByLane& by) {
+    storei(centres.tet, l.tet);
+    store(centres.grad[0], l.grad.x);
+    store(centres.grad[1], l.grad.y);
+    store(centres.grad[2], l.grad.z);
+    store(centres.radius, l.radius);
+    storei(centres.steps, by.steps);
+    centres.inside = l.inside;
+    centres.odd = by.odd;
+    centres.given = true;
+  };
   vm alive = vm(centre.inside & ~odd);
   const Placed st = pel16::placeStencil(r, spec, centre, x, nullptr, alive, odd);
   const V3& u = st.u;
@@ -912,13 +952,19 @@ uint32_t PelDetector::evaluate16(const PelQuery* q, int n, const glm::vec3& eye,
   V3 sidePoints[2];
   for (int side = 0; side < 2; ++side)
     sidePoints[side] = add(x, scale(mul(side == 0 ? firstSign : neg(firstSign), gamma), w));
-  Located sideAt[2];
-  ByLane sideBy[2];
+  Located sideAt[3];
+  ByLane sideBy[3];
   if (pairSides) {
     const vm may = vm(alive & ~weak & ~odd);
-    const vm mayLanes[2] = {may, may};
-    const vi starts[2] = {centre.tet, centre.tet};
-    walkGroups<2, true>(r, sidePoints, starts, mayLanes, sideAt, odd, stats, sideBy);
+    const V3 points[3] = {sidePoints[0], sidePoints[1], nextX};
+    const vm mayLanes[3] = {may, may, nextLanes};
+    const vi starts[3] = {centre.tet, centre.tet, nextTets};
+    if (nextCount > 0) {
+      walkGroups<3, true>(r, points, starts, mayLanes, sideAt, odd, stats, sideBy);
+      keepNext(sideAt[2], sideBy[2]);
+    } else {
+      walkGroups<2, true>(r, points, starts, mayLanes, sideAt, odd, stats, sideBy);
+    }
   }
   vm stopped = 0;
   for (int side = 0; side < 2; ++side) {
@@ -926,10 +972,18 @@ uint32_t PelDetector::evaluate16(const PelQuery* q, int n, const glm::vec3& eye,
     if (!go) break;
     if (side == 1) secondSides = count(go);
     const V3& sp = sidePoints[side];
-    if (pairSides)
+    if (pairSides) {
       tally(sideAt[side], sideBy[side], go, odd, stats);
-    else
+    } else if (side == 0 && nextCount > 0) {
+      const V3 points[2] = {sp, nextX};
+      const vm walkLanes[2] = {go, nextLanes};
+      const vi starts[2] = {centre.tet, nextTets};
+      walkGroups<2, true>(r, points, starts, walkLanes, sideAt, odd, stats, sideBy);
+      tally(sideAt[0], sideBy[0], go, odd, stats);
+      keepNext(sideAt[1], sideBy[1]);
+    } else {
       sideAt[side] = walk(r, sp, centre.tet, go, odd, stats);
+    }
     const Located& at = sideAt[side];
     go = vm(go & at.inside & ~odd);
     const Placed sst = pel16::placeStencil(r, spec, at, sp, &u, go, odd);
@@ -1131,7 +1185,8 @@ uint32_t PelDetector::filter16(const FilterCase* fc, int n, const glm::vec3& eye
 #pragma GCC pop_options
 #else
 uint32_t PelDetector::evaluate16(const PelQuery*, int, const glm::vec3&, const PelSpec&, PelStats&, PelHint*,
-                                 PelResult*, size_t, std::vector<FilterCase>&, bool, int&) const {
+                                 PelResult*, size_t, std::vector<FilterCase>&, bool, int&, Centres&,
+                                 const PelQuery*, int) const {
   throw Error("the line test's vector lanes are not built for this platform");
 }
 uint32_t PelDetector::filter16(const FilterCase*, int, const glm::vec3&, const PelSpec&, PelStats&, bool*) const {

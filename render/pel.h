@@ -190,9 +190,21 @@ class PelDetector {
   // and need the stencil filter get line = true and join filter (base: queries' index of 0).
   // pairSides: both side points located at once (for lanes that may not need the second);
   // secondSides: the lanes that went on to the second side.
+  // centres: in, this batch's centres where the batch before located them (given); out, the
+  // next batch's (its nextCount queries at next), located beside this batch's first side
+  // point, whose walk alone waited on its chain of loads (docs/performance.md item 68).
+  struct Centres {
+    alignas(64) int32_t tet[16];
+    alignas(64) float grad[3][16];
+    alignas(64) float radius[16];
+    alignas(64) int32_t steps[16];
+    uint16_t inside = 0, odd = 0;
+    bool given = false;
+  };
   uint32_t evaluate16(const PelQuery* queries, int n, const glm::vec3& eye, const PelSpec& spec,
                       PelStats& stats, PelHint* hint, PelResult* out, size_t base,
-                      std::vector<FilterCase>& filter, bool pairSides, int& secondSides) const;
+                      std::vector<FilterCase>& filter, bool pairSides, int& secondSides, Centres& centres,
+                      const PelQuery* next, int nextCount) const;
   // The stencil filter of up to 16 cases in vector lanes: rejected[i] where a side's |grad I|
   // exceeds v1. The returned lanes (a degenerate tet met) are left for sideMax().
   uint32_t filter16(const FilterCase* cases, int n, const glm::vec3& eye, const PelSpec& spec, PelStats& stats,
