@@ -599,19 +599,21 @@ struct Located {
   vm inside;
 };
 
+// What a group of walks leaves per lane where not every lane will use its walk (walkGroups'
+// kByLane), for tally() to count for the lanes that do.
+struct ByLane {
+  vi steps;  // the cells each lane visited
+  vm odd;    // the lanes that met a zero-volume tet
+};
+
 // PelDetector::step's walks for the lanes `active` towards p from start, 16 at a time: the
 // same steps and the same blends. Lanes that meet a zero-volume tet join odd (the scalar walk
 // passes through those) and stop.
 // kGroups independent groups of such walks at once (group g: the points p[g] from start[g]
 // for the lanes active[g]), a step of each per round, so that one group's chain of loads
 // overlaps the others': the same steps and results as kGroups calls of one group.
-// With kByLane, for walks that not every lane will use: the counters and odd lanes are not
-// taken, but left per group and lane in byLane, for tally() to take for the lanes that do.
+// With kByLane the counters and odd lanes are not taken but left in byLane[g].
 // Kept out of line: inlined into evaluate16, the stencils' walks made the tests 1.5 % slower.
-struct ByLane {
-  vi steps;  // the cells each lane visited
-  vm odd;    // the lanes that met a zero-volume tet
-};
 template <int kGroups, bool kByLane = false>
 __attribute__((noinline)) void walkGroups(const Rec& r, const V3* p, const vi* start, const vm* active,
                                           Located* out, vm& odd, PelStats& stats, ByLane* byLane = nullptr) {

@@ -184,15 +184,8 @@ class PelDetector {
     float v1, d, firstSign, measureScale;
     size_t test;   // its index in evaluateAll's queries
   };
-  // Up to 16 of evaluateAll's tests in vector lanes (AVX-512): results in out[i] for the lanes
-  // not returned; the returned lanes (a degenerate tet met, or a zero spacing) are left for
-  // evaluate(). The hint is read before and updated after, in lane order. The tests that pass
-  // and need the stencil filter get line = true and join filter (base: queries' index of 0).
-  // pairSides: both side points located at once (for lanes that may not need the second);
-  // secondSides: the lanes that went on to the second side.
-  // centres: in, this batch's centres where the batch before located them (given); out, the
-  // next batch's (its nextCount queries at next), located beside this batch's first side
-  // point, whose walk alone waited on its chain of loads (docs/performance.md item 68).
+  // A batch's centres located by the batch before (evaluate16), as its lanes hold them: tet,
+  // blended gradient and radius, cells walked per lane, the lanes found and those odd.
   struct Centres {
     alignas(64) int32_t tet[16];
     alignas(64) float grad[3][16];
@@ -201,6 +194,15 @@ class PelDetector {
     uint16_t inside = 0, odd = 0;
     bool given = false;
   };
+  // Up to 16 of evaluateAll's tests in vector lanes (AVX-512): results in out[i] for the lanes
+  // not returned; the returned lanes (a degenerate tet met, or a zero spacing) are left for
+  // evaluate(). The hint is read before and updated after, in lane order. The tests that pass
+  // and need the stencil filter get line = true and join filter (base: queries' index of 0).
+  // pairSides: both side points located at once (for lanes that may not need the second);
+  // secondSides: set to the lanes that went on to the second side. centres: in, this batch's
+  // where given; out, the next batch's (its nextCount queries at next), located beside this
+  // batch's first side point, whose walk alone waited on its chain of loads (item 68 of
+  // docs/performance.md); not given where this batch walks no side point.
   uint32_t evaluate16(const PelQuery* queries, int n, const glm::vec3& eye, const PelSpec& spec,
                       PelStats& stats, PelHint* hint, PelResult* out, size_t base,
                       std::vector<FilterCase>& filter, bool pairSides, int& secondSides, Centres& centres,
