@@ -871,7 +871,7 @@ uint32_t PelDetector::evaluate16(const PelQuery* q, int n, const glm::vec3& eye,
   }
   centres.given = false;
   // The next batch's centres, located beside this batch's first side point.
-  V3 nextX;
+  V3 nextX{zero, zero, zero};  // read only where nextCount > 0, but copied with the side points
   vi nextTets = ci(0);
   if (nextCount > 0) queries(next, nextCount, nextX, nextTets, nullptr);
   const vm nextLanes = vm((1u << nextCount) - 1u);
