@@ -104,7 +104,9 @@ inline double pixelKey(const FaceEdges& f, double py, double px, bool& past) {
 // GCC 12 warns of uninitialised values in AVX-512 intrinsics that start from an undefined
 // vector (GCC bug 105593).
 #pragma GCC diagnostic ignored "-Wuninitialized"
+#if !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 // pixelKey along row py from x0 to x1 (inclusive) in AVX-512 lanes, 8 pixels to a chunk, the
 // same operations (this file is built with -ffp-contract=off): chunk c's bit j set in
 // inside[c] where pixel x0 + 8c + j is inside, with its key in keys[8c + j], up to the first

@@ -1,6 +1,6 @@
 // The packet walk's body, written once for any lane width (no include guard: meant to be
 // included more than once). renderer.cpp includes it once per instruction set, each time
-// inside that set's `#pragma GCC target` region and after the set's primitives, with
+// inside that set's target region (render/simd_target.h) and after the set's primitives, with
 //   PHOTIC_PK        the namespace of the primitives (pk8: AVX2, pk16: AVX-512), which
 //                    defines kW (the lanes), vf, vi, vm (float, int and mask vectors) and the
 //                    operations below on them;

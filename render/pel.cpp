@@ -12,8 +12,10 @@
 #define PHOTIC_PEL_SSE 0
 #endif
 // evaluateAll's tests in AVX-512 lanes (evaluate16), where the CPU has it.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#if defined(__x86_64__) && defined(__GNUC__)
 #include <immintrin.h>
+
+#include "render/simd_target.h"
 #define PHOTIC_PEL_VECTORS 1
 #else
 #define PHOTIC_PEL_VECTORS 0
@@ -540,13 +542,9 @@ void PelDetector::evaluateAll(const PelQuery* q, size_t n, const glm::vec3& eye,
 }
 
 #if PHOTIC_PEL_VECTORS
-#pragma GCC push_options
-#pragma GCC target("avx512f,avx512dq,avx512bw,avx512vl,avx2,bmi,bmi2,popcnt")
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wpsabi"
+PHOTIC_TARGET_AVX512_BEGIN
 // GCC 12 warns of uninitialised values in AVX-512 intrinsics that start from
 // _mm512_undefined_ps() (GCC bug 105593), here also as certain ones.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #pragma GCC diagnostic ignored "-Wuninitialized"
 namespace {
 // The scalar test's operations on 16 lanes: the same IEEE operations in the same order
@@ -1183,8 +1181,7 @@ uint32_t PelDetector::filter16(const FilterCase* fc, int n, const glm::vec3& eye
   for (int i = 0; i < n; ++i) rejected[i] = (over >> i) & 1u;
   return unsigned(odd & lanes);
 }
-#pragma GCC diagnostic pop
-#pragma GCC pop_options
+PHOTIC_TARGET_END
 #else
 uint32_t PelDetector::evaluate16(const PelQuery*, int, const glm::vec3&, const PelSpec&, PelStats&, PelHint*,
                                  PelResult*, size_t, std::vector<FilterCase>&, bool, int&, Centres&,

@@ -25,8 +25,10 @@
 // fewer CPU-seconds on torus64 where AVX is there (docs/performance.md). The file is built
 // with -ffp-contract=off, so no clone uses FMA and all give the same bits. Not under
 // ThreadSanitizer: the instrumented ifunc resolver runs while the loader relocates, before
-// the sanitizer's runtime is up, and crashes there.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__) && !defined(__SANITIZE_THREAD__)
+// the sanitizer's runtime is up, and crashes there. Not with Clang: Clang 14 emits calls to
+// the clones' resolvers of these member templates but not the resolvers (undefined at link).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__) && \
+    !defined(__SANITIZE_THREAD__)
 #define PHOTIC_WALK_CLONES __attribute__((target_clones("default", "arch=x86-64-v3", "arch=x86-64-v4")))
 #else
 #define PHOTIC_WALK_CLONES
@@ -637,7 +639,7 @@ PHOTIC_WALK_CLONES void Renderer::traceRay(const Ray& ray, float tStart, const R
 // -ffp-contract=off): the images are bit for bit those of the one-ray walk
 // (tests/render/packets_test.cpp; but for rare line pixels, see PelHint). Lanes refill from
 // the tile's next pixels as rays finish.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__)
+#if defined(__x86_64__) && defined(__GNUC__) && defined(__linux__)
 #define PHOTIC_HAVE_PACKETS 1
 #else
 #define PHOTIC_HAVE_PACKETS 0
@@ -681,6 +683,8 @@ bool Renderer::usesPackets(const RenderSettings& s) const {
 #if PHOTIC_HAVE_PACKETS
 }  // namespace photic
 #include <immintrin.h>
+
+#include "render/simd_target.h"
 namespace photic {
 
 namespace {
@@ -736,10 +740,7 @@ std::shared_ptr<const Renderer::PacketPieces> Renderer::packetPieces() const {
 // runs only where the CPU has it (packetWidth); only functions defined in a part get its
 // options. Each part first defines the primitives the walk is written in, on vf (floats),
 // vi (ints) and vm (masks): the same IEEE operations at both widths.
-#pragma GCC push_options
-#pragma GCC target("avx2,bmi,bmi2,popcnt")
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wpsabi"
+PHOTIC_TARGET_AVX2_BEGIN
 namespace pk8 {
 namespace {
 constexpr int kW = 8;
@@ -843,16 +844,9 @@ inline vf pickPieces(const float* row, vi j, vm m) { return _mm256_and_ps(m, _mm
 #include "render/packet_walk.inc"
 #undef PHOTIC_PK_TRACE
 #undef PHOTIC_PK
-#pragma GCC diagnostic pop
-#pragma GCC pop_options
+PHOTIC_TARGET_END
 
-#pragma GCC push_options
-#pragma GCC target("avx512f,avx512dq,avx512bw,avx512vl,avx2,bmi,bmi2,popcnt")
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wpsabi"
-// GCC 12 warns of uninitialised values in AVX-512 intrinsics that start from
-// _mm512_undefined_ps() (GCC bug 105593), at their inlined calls here.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+PHOTIC_TARGET_AVX512_BEGIN
 namespace pk16 {
 namespace {
 constexpr int kW = 16;
@@ -890,8 +884,7 @@ inline vf pickPieces(const float* row, vi j, vm m) { return _mm512_maskz_permute
 #include "render/packet_walk.inc"
 #undef PHOTIC_PK_TRACE
 #undef PHOTIC_PK
-#pragma GCC diagnostic pop
-#pragma GCC pop_options
+PHOTIC_TARGET_END
 #else
 template <bool kVolume, bool kIso>
 void Renderer::tracePackets8(const Camera&, const RenderSettings&, const View&, const WalkRegion*,

@@ -5,7 +5,8 @@
 namespace photic {
 
 RawMesh buildGrid(const GridSpec& spec, const std::vector<std::pair<std::string, ScalarFunction>>& fields) {
-  const auto [nx, ny, nz] = spec.points;
+  // Not a structured binding: Clang 14 cannot capture one in the lambdas below.
+  const uint32_t nx = spec.points[0], ny = spec.points[1], nz = spec.points[2];
   if (nx < 2 || ny < 2 || nz < 2) throw InputError("grid: at least 2 points per axis are needed");
   uint64_t points = uint64_t(nx) * ny * nz;
   uint64_t cells = uint64_t(nx - 1) * (ny - 1) * (nz - 1);

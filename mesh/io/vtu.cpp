@@ -543,15 +543,18 @@ class VtuReader {
   }
 
   // Value indices whose lines a caller wants: every stride-th value, or those listed (sorted).
+  // (A constructor, not member initialisers: Clang 14 cannot take those as the default
+  // argument of readValues, inside the enclosing class.)
   struct Marks {
-    uint64_t stride = 0;
-    const std::vector<uint64_t>* list = nullptr;
+    uint64_t stride;
+    const std::vector<uint64_t>* list;
+    Marks(uint64_t stride = 0, const std::vector<uint64_t>* list = nullptr) : stride(stride), list(list) {}
   };
 
   // Reads n values of an array (U: double, or int64_t for index arrays). lines, when
   // given, gets the line of each marked value.
   template <class U>
-  void readValues(const ArrayInfo& a, uint64_t n, std::vector<U>& out, Marks marks = {},
+  void readValues(const ArrayInfo& a, uint64_t n, std::vector<U>& out, Marks marks = Marks(),
                   std::vector<uint64_t>* lines = nullptr) {
     constexpr bool isFloat = std::is_floating_point_v<U>;
     if (!isFloat && isFloatType(a.type))
