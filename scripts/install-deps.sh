@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages photic builds with, only those that are missing. Run as root.
+# Extra packages to install alongside may be given as arguments (scripts/test-clang.sh: clang).
 set -euo pipefail
 packages=(
   g++ gcc cmake make pkg-config python3
@@ -7,6 +8,7 @@ packages=(
   nlohmann-json3-dev libcli11-dev zlib1g-dev libgtest-dev libgmock-dev libbenchmark-dev
   fonts-dejavu-core
   libopenmpi-dev openmpi-bin
+  "$@"
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -4,17 +4,7 @@
 # on a fresh machine, like scripts/test.sh; CI runs that one (GCC) only.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-bash "$root/scripts/install-deps.sh"
-if ! command -v clang++ > /dev/null; then
-  echo "test-clang: installing clang"
-  if [ "$(id -u)" -ne 0 ]; then
-    echo "test-clang: must run as root to install clang" >&2
-    exit 1
-  fi
-  export DEBIAN_FRONTEND=noninteractive
-  apt-get update -qq
-  apt-get install -y -qq --no-install-recommends clang
-fi
+bash "$root/scripts/install-deps.sh" clang
 export PHOTIC_BUILD_DIR="${PHOTIC_BUILD_DIR:-$root/build-clang}"
 CXX=clang++ bash "$root/scripts/build.sh" -DPHOTIC_BUILD_TESTS=ON
 cd "$PHOTIC_BUILD_DIR"

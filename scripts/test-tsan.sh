@@ -8,12 +8,7 @@
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${PHOTIC_BUILD_DIR:-$root/build-tsan}"
-bash "$root/scripts/install-deps.sh"
-export DEBIAN_FRONTEND=noninteractive
-if ! command -v dpkg-source > /dev/null; then
-  apt-get update -qq
-  apt-get install -y -qq --no-install-recommends dpkg-dev
-fi
+bash "$root/scripts/install-deps.sh" dpkg-dev  # dpkg-dev: apt-get source unpacks with dpkg-source
 
 tbb="$build/tbb"
 if [ ! -f "$tbb/install/lib/cmake/TBB/TBBConfig.cmake" ]; then
