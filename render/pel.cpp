@@ -543,8 +543,9 @@ void PelDetector::evaluateAll(const PelQuery* q, size_t n, const glm::vec3& eye,
 
 #if PHOTIC_PEL_VECTORS
 PHOTIC_TARGET_AVX512_BEGIN
-// GCC 12 warns of uninitialised values in AVX-512 intrinsics that start from
-// _mm512_undefined_ps() (GCC bug 105593), here also as certain ones.
+// GCC 12's warnings of uninitialised values in AVX-512 intrinsics that start from
+// _mm512_undefined_ps() (GCC bug 105593): as possible ones the region silences; here they also
+// come as certain ones.
 #pragma GCC diagnostic ignored "-Wuninitialized"
 namespace {
 // The scalar test's operations on 16 lanes: the same IEEE operations in the same order

@@ -34,8 +34,8 @@ SRC
   cmake --install "$tbb/build"
 fi
 
-cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPHOTIC_SANITIZE=thread \
+# (build.sh's Release is overridden: the last -D of a variable is the one cmake keeps.)
+PHOTIC_BUILD_DIR="$build" bash "$root/scripts/build.sh" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPHOTIC_SANITIZE=thread \
   -DTBB_DIR="$tbb/install/lib/cmake/TBB" -DPHOTIC_BUILD_TESTS=ON
-cmake --build "$build" -j"$(nproc)"
 cd "$build"
 TSAN_OPTIONS="suppressions=$root/tests/tsan.supp ${TSAN_OPTIONS:-}" ctest --output-on-failure -j"$(nproc)" --timeout 900
