@@ -62,10 +62,12 @@ RawMesh meshImplicit(const ScalarFunction& f, const ImplicitOptions& o) {
   Criteria criteria(params::facet_angle = o.facetAngle, params::facet_size = o.facetSize,
                     params::facet_distance = o.facetDistance, params::cell_radius_edge_ratio = o.cellRadiusEdge,
                     params::cell_size = o.cellSize);
-  // Exudation removes most slivers (84 -> 3 of 9,076 tets on the default torus, for 5x the
-  // time); perturbation would add more time for little more. Neither has a time limit, which
-  // would make the result depend on the machine.
-  C3t3 c3t3 = CGAL::make_mesh_3<C3t3>(domain, criteria, params::no_perturb(), params::exude(), params::manifold());
+  // Exudation removes most slivers (84 of 9,076 tets -> 3 of 8,683 on the default torus, for
+  // about 5x the time); perturbation would add more time for little more. Without a time
+  // limit of its own, make_mesh_3 gives exudation as long as the refinement took, and the
+  // result would depend on the machine's speed and load; time_limit 0 is none.
+  C3t3 c3t3 = CGAL::make_mesh_3<C3t3>(domain, criteria, params::no_perturb(),
+                                      params::exude(params::time_limit = 0), params::manifold());
 
   RawMesh raw;
   std::map<Tr::Vertex_handle, uint32_t> index;

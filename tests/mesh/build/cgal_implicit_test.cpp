@@ -2,9 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 
 #include "build_checks.h"
+#include "mesh/build/analytic_fields.h"
 #include "mesh/build/builders.h"
 
 namespace photic {
@@ -26,6 +28,26 @@ TEST(ImplicitBuilder, TorusVolumeConvergesAsTheCriteriaTighten) {
   }
   EXPECT_LT(errors[1], errors[0]);
   EXPECT_LT(errors[1], 0.02);
+}
+
+// make_mesh_3 gives exudation as much time as the refinement took unless told otherwise, and
+// the default torus's exudation takes longer than that: the mesh then depended on the
+// machine's speed and load (`photic build implicit --function torus` gave other bytes beside a
+// busy process on the same core). Here the refinement is made slower by a slower oracle with
+// the same values; the mesh must not change.
+TEST(ImplicitBuilder, TheMeshDoesNotDependOnHowLongTheRefinementTook) {
+  const ScalarFunction torus = analyticField("torus");
+  const ScalarFunction slowTorus = [&torus](const glm::dvec3& p) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(2);
+    while (std::chrono::steady_clock::now() < until) {
+    }
+    return torus(p);
+  };
+  const ImplicitOptions options;  // the builder's defaults, as `photic build implicit` has them
+  const RawMesh fast = meshImplicit(torus, options), slow = meshImplicit(slowTorus, options);
+  ASSERT_GT(fast.tets.size(), 0u);
+  EXPECT_EQ(fast.positions, slow.positions);
+  EXPECT_EQ(fast.tets, slow.tets);
 }
 
 }  // namespace
